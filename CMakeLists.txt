@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(teleopbench VERSION 0.1.0 LANGUAGES CXX)
+
+# Options (design guide §6.1). Nothing here sets global compile flags; every target opts in.
+option(TB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TB_BUILD_BENCHMARKS "Build teleopbench_bench (Google Benchmark)" ON)
+option(TB_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(TB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED CONFIG)
+
+# Warnings live on an INTERFACE target that our own targets link PRIVATE (ruckig style).
+add_library(tb_warnings INTERFACE)
+target_compile_options(tb_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                             -Wno-sign-conversion -Wnon-virtual-dtor)
+if(TB_WARNINGS_AS_ERRORS)
+  target_compile_options(tb_warnings INTERFACE -Werror)
+endif()
+
+add_library(tb_sanitizers INTERFACE)
+if(TB_SANITIZE)
+  target_compile_options(tb_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                 -fno-sanitize-recover=all)
+  target_link_options(tb_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Every tb target: C++20, our warnings, optional sanitizers, includes rooted at the repository.
+function(tb_configure_target target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_link_libraries(${target} PRIVATE tb_warnings)
+  target_link_libraries(${target} PUBLIC tb_sanitizers)
+endfunction()
+
+add_subdirectory(retarget)
+add_subdirectory(devices)
+add_subdirectory(sim)
+
+if(TB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TB_BUILD_BENCHMARKS)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,35 @@
+# tb::core -- error reporting and the device joint-state frame; std only, so devices/ can use it without the graph.
+add_library(tb_core
+  core/error.cc
+)
+add_library(tb::core ALIAS tb_core)
+target_include_directories(tb_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+tb_configure_target(tb_core)
+
+# tb::retarget -- the typed graph (types, buffers, nodes, builder, parameters) and the built-in nodes.
+add_library(tb_retarget
+  graph/compute_context.cc
+  graph/graph.cc
+  graph/group_buffer.cc
+  graph/node.cc
+  graph/parameter_state.cc
+  graph/standard_groups.cc
+  graph/tensor_types.cc
+  nodes/joint_state_retargeter.cc
+  nodes/joint_state_source.cc
+  nodes/tensor_reorderer.cc
+  nodes/value_input.cc
+)
+add_library(tb::retarget ALIAS tb_retarget)
+target_link_libraries(tb_retarget PUBLIC tb::core Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+tb_configure_target(tb_retarget)
+
+# tb::pipeline -- declarative pipeline files (YAML or JSON) and the JSON-lines frame format of `teleopbench retarget`.
+add_library(tb_pipeline
+  pipeline/frames_jsonl.cc
+  pipeline/node_registry.cc
+  pipeline/pipeline_file.cc
+)
+add_library(tb::pipeline ALIAS tb_pipeline)
+target_link_libraries(tb_pipeline PUBLIC tb::retarget PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+tb_configure_target(tb_pipeline)

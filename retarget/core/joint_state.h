@@ -1,0 +1,44 @@
+#pragma once
+
+// The device joint-state frame: what a leader device (devices/) hands to the retargeting graph's
+// JointStateSource. It mirrors Isaac Teleop's core.JointStateOutput schema (retargeting-behaviour.md §2.1):
+// joints are keyed by name, so their order on the wire does not matter.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tb {
+
+/// One named degree of freedom as read from a device.
+struct JointSample {
+  std::string name;
+  double position = 0.0;  ///< rad for revolute joints, m for prismatic ones
+  double velocity = 0.0;  ///< meaningful only when has_velocity
+  double effort = 0.0;    ///< meaningful only when has_effort (N·m, A or N, device-defined)
+  bool has_velocity = false;
+  bool has_effort = false;
+  bool valid = true;      ///< false: the device could not read this joint in this frame (stale or missing)
+};
+
+/// One timestamped read of a joint-space device.
+///
+/// A frame is reused from read to read: assigning names and resizing `joints` within their existing capacity
+/// does not allocate, which keeps the per-frame path allocation-free after the first frames.
+struct JointStateFrame {
+  std::string device_id;          ///< static for the lifetime of the stream, e.g. "so101_leader"
+  std::vector<JointSample> joints;
+  std::int64_t sample_time_ns = 0;   ///< when the device sampled (monotonic clock), ns
+  std::int64_t arrival_time_ns = 0;  ///< when the sample reached the host (monotonic clock), ns
+
+  /// The joint named `name`, or nullptr. A duplicated name resolves to its last occurrence (as upstream does).
+  const JointSample* Find(std::string_view name) const {
+    for (auto it = joints.rbegin(); it != joints.rend(); ++it) {
+      if (it->name == name) return &*it;
+    }
+    return nullptr;
+  }
+};
+
+}  // namespace tb

@@ -1,0 +1,65 @@
+#include "retarget/nodes/joint_state_source.h"
+
+#include <cmath>
+#include <utility>
+
+#include "retarget/core/error.h"
+
+namespace tb::retarget {
+
+std::string_view JointStateSourceStatusName(JointStateSource::Status status) {
+  switch (status) {
+    case JointStateSource::Status::kOk: return "ok";
+    case JointStateSource::Status::kNoFrame: return "no_frame";
+    case JointStateSource::Status::kMissingJoint: return "missing_joint";
+    case JointStateSource::Status::kInvalidJoint: return "invalid_joint";
+  }
+  return "unknown";
+}
+
+JointStateSource::JointStateSource(std::string name, JointStateSourceConfig config)
+    : Node(std::move(name)), config_(std::move(config)) {
+  TB_THROW_UNLESS(!config_.joint_names.empty(), "JointStateSource(): node '", this->name(),
+                  "': joint_names is empty; list the device joints to emit");
+  for (std::size_t i = 0; i < config_.joint_names.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      TB_THROW_UNLESS(config_.joint_names[i] != config_.joint_names[j], "JointStateSource(): node '", this->name(),
+                      "': joint '", config_.joint_names[i], "' is listed twice in joint_names");
+    }
+  }
+  AddInput(std::string(kDeviceInput),
+           GroupType("deviceio_joint_state_output", {SlotType::JointStateFrame("joint_state")}), /*optional=*/true);
+  AddOutput(std::string(kJointsOutput), GroupType::NamedScalars("joints", config_.joint_names), /*optional=*/true);
+}
+
+void JointStateSource::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& /*context*/) {
+  const GroupBuffer& device = inputs[0];
+  GroupBuffer& joints = outputs[0];
+  if (!device.present()) {
+    last_status_ = Status::kNoFrame;
+    return;  // outputs start absent every frame
+  }
+  const JointStateFrame& frame = device.joint_state(0);
+  for (std::size_t j = 0; j < config_.joint_names.size(); ++j) {
+    // A linear scan: frames hold a handful of joints, so this beats any index structure.
+    const JointSample* sample = frame.Find(config_.joint_names[j]);
+    if (sample == nullptr) {
+      last_status_ = Status::kMissingJoint;
+      last_bad_joint_ = j;
+      ++missing_joint_frames_;
+      joints.set_absent();
+      return;
+    }
+    if (!sample->valid || !std::isfinite(sample->position)) {
+      last_status_ = Status::kInvalidJoint;
+      last_bad_joint_ = j;
+      ++invalid_joint_frames_;
+      joints.set_absent();
+      return;
+    }
+    joints.set_float(j, sample->position);
+  }
+  last_status_ = Status::kOk;
+}
+
+}  // namespace tb::retarget

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every Debian package teleopbench needs to build, test and benchmark.
+# Idempotent: packages already present are skipped, and `apt-get update` runs at most once per call.
+set -euo pipefail
+
+packages=(
+  # build tools
+  cmake ninja-build g++ clang pkg-config git
+  # core libraries
+  libeigen3-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liburdfdom-dev
+  # MuJoCo follower (libqhull-dev is needed for Debian's mujoco CMake target to generate)
+  libmujoco-dev libqhull-dev
+  # tests and benchmarks; libclang-rt-14-dev gives clang's sanitizer and fuzzer runtimes
+  libgtest-dev libgmock-dev libbenchmark-dev libclang-rt-14-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup.sh: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "setup.sh: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,44 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# tb_add_test(NAME SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable, each test registered with CTest.
+# A test target links only the modules it tests, so the test dependencies show the layering too.
+function(tb_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gmock_main tb_warnings)
+  target_compile_definitions(${name} PRIVATE TB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                             TB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+tb_add_test(retarget_tests
+  SOURCES
+    retarget/graph_test.cc
+    retarget/joint_state_retargeter_test.cc
+    retarget/joint_state_source_test.cc
+    retarget/parameter_state_test.cc
+    retarget/standard_groups_test.cc
+    retarget/tensor_reorderer_test.cc
+    retarget/tensor_types_test.cc
+    retarget/value_input_test.cc
+  LIBS tb::retarget)
+
+# Its own executable: it replaces the global operator new to count allocations.
+tb_add_test(allocation_tests
+  SOURCES retarget/allocation_test.cc
+  LIBS tb::retarget)
+
+tb_add_test(pipeline_tests
+  SOURCES
+    retarget/frames_jsonl_test.cc
+    retarget/pipeline_file_test.cc
+  LIBS tb::pipeline)
+
+# Shell smoke tests of the installed-style executable (MuJoCo's testspeed_test.sh idea).
+add_test(NAME cli_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_smoke PROPERTIES LABELS cli)
+
+# Layering: retarget/ and devices/ never include MuJoCo or GL (design guide §6.1).
+add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})
