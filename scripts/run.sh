@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The README's main-job command: installs the dependencies, builds the Release teleopbench CLI (build/), and retargets
+# the real SO-101 "startled" leader recording through the joint-mirror pipeline into out/.
+#
+# Usage:
+#   scripts/run.sh                 the default job below
+#   scripts/run.sh ARGS...         runs `teleopbench ARGS...` instead, e.g.
+#                                  scripts/run.sh retarget --pipeline P --frames F --out O
+# With ARGS, relative paths in them are taken from the directory you ran the script in (as with any command);
+# the default job's paths are relative to the repository root.
+set -euo pipefail
+
+caller_dir=$PWD
+repo=$(dirname "$(dirname "$(realpath "${BASH_SOURCE[0]}")")")
+cd "$repo"
+
+banner() {
+  printf '\n==================== %s ====================\n' "$1"
+}
+
+banner "setup: Debian packages"
+bash scripts/setup.sh
+
+banner "Release: configure + build teleopbench (build/)"
+# Only the CMAKE_BUILD_TYPE is given: cmake keeps the rest of an existing cache (e.g. test.sh's
+# TB_WARNINGS_AS_ERRORS=ON), so running this after scripts/test.sh does not flip options and rebuild everything.
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+# The CLI target alone: the main job does not need the tests or benchmarks built.
+cmake --build build -j2 --target teleopbench
+teleopbench=$repo/build/sim/teleopbench
+
+if [ $# -eq 0 ]; then
+  out=out/so101_bipu_startled.actions.jsonl
+  set -- retarget \
+    --pipeline scenes/pipelines/so101_joint_mirror.yaml \
+    --frames recordings/so101_bipu_startled.frames.jsonl \
+    --out "$out"
+else
+  cd "$caller_dir"
+  # Find --out in the caller's arguments so we can show the result too; without it, the CLI's stdout is the result.
+  out=""
+  prev=""
+  for arg in "$@"; do
+    case $arg in
+      --out=*) out=${arg#--out=} ;;
+      *) if [ "$prev" = "--out" ]; then out=$arg; fi ;;
+    esac
+    prev=$arg
+  done
+  # "-" conventionally means stdout, which is already on the terminal.
+  if [ "$out" = "-" ]; then out=""; fi
+fi
+
+# The CLI writes the file but may not create its folder.
+if [ -n "$out" ]; then mkdir -p "$(dirname "$out")"; fi
+
+banner "teleopbench"
+echo "+ build/sim/teleopbench $*"
+"$teleopbench" "$@"
+
+if [ -n "$out" ]; then
+  banner "result"
+  echo "actions written to: $(realpath "$out") ($(wc -l <"$out") lines)"
+  echo "first 2 lines:"
+  head -n 2 "$out"
+fi

@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# The README's test command and what CI runs (.ci/run): installs the dependencies, then builds and tests twice:
+#   1. Release with warnings as errors (build/), the configuration users and benchmarks run;
+#   2. Debug with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/), which catches the memory and UB bugs a
+#      Release run hides. Benchmarks are off there: sanitized timings mean nothing and they only cost build time.
+#
+# Usage: scripts/test.sh [--no-asan] [--no-setup]
+#   --no-asan   skip the sanitizer pass (quick local iteration)
+#   --no-setup  skip scripts/setup.sh (no apt-get; the packages are already there or you manage them yourself)
+# Exits non-zero on the first failure and names the step that failed.
+set -euo pipefail
+
+usage() {
+  echo "usage: scripts/test.sh [--no-asan] [--no-setup]"
+  echo "  --no-asan   skip the ASan/UBSan pass"
+  echo "  --no-setup  skip scripts/setup.sh"
+}
+
+run_setup=1
+run_asan=1
+for arg in "$@"; do
+  case $arg in
+    --no-asan) run_asan=0 ;;
+    --no-setup) run_setup=0 ;;
+    -h | --help)
+      usage
+      exit 0
+      ;;
+    *)
+      echo "test.sh: unknown argument '$arg'" >&2
+      usage >&2
+      exit 2
+      ;;
+  esac
+done
+
+# Every path below is relative to the repository root, whatever directory the script was started from.
+cd "$(dirname "$(realpath "${BASH_SOURCE[0]}")")/.."
+
+# The ctest and ninja output is long; on failure, say plainly which step broke so nobody has to scroll for it.
+step="start"
+on_exit() {
+  local rc=$?
+  if [ "$rc" -ne 0 ]; then printf '\ntest.sh: FAILED in step: %s (exit %d)\n' "$step" "$rc" >&2; fi
+}
+trap on_exit EXIT
+
+banner() {
+  step=$1
+  printf '\n==================== %s ====================\n' "$1"
+}
+
+# cmake refuses to reuse a build directory made with another generator; say what to do instead of failing cryptically.
+# We do not delete the directory ourselves: it may hold someone's hand-made configuration.
+check_generator() {
+  local dir=$1
+  if [ -f "$dir/CMakeCache.txt" ] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$dir/CMakeCache.txt"; then
+    echo "test.sh: $dir/ was configured with a generator other than Ninja; remove it (rm -rf $dir) and re-run" >&2
+    exit 1
+  fi
+}
+
+if [ "$run_setup" -eq 1 ]; then
+  banner "setup: Debian packages"
+  bash scripts/setup.sh
+fi
+
+banner "Release: configure (build/)"
+check_generator build
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DTB_WARNINGS_AS_ERRORS=ON
+
+banner "Release: build"
+cmake --build build -j2
+
+banner "Release: ctest"
+# --no-tests=error: a registration mistake that leaves zero tests must not look like a pass.
+ctest --test-dir build --output-on-failure --no-tests=error -j2
+
+if [ "$run_asan" -eq 1 ]; then
+  # Exported for the build too: gtest_discover_tests runs the sanitized test binaries at build time.
+  # detect_leaks: fail on leaks; abort_on_error / halt_on_error: the first report fails the test (no log to miss);
+  # print_stacktrace: UBSan reports say where, not only what.
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+  banner "ASan+UBSan: configure (build-asan/)"
+  check_generator build-asan
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DTB_SANITIZE=ON -DTB_WARNINGS_AS_ERRORS=ON \
+    -DTB_BUILD_BENCHMARKS=OFF
+
+  banner "ASan+UBSan: build"
+  cmake --build build-asan -j2
+
+  banner "ASan+UBSan: ctest"
+  ctest --test-dir build-asan --output-on-failure --no-tests=error -j2
+else
+  banner "ASan+UBSan: skipped (--no-asan)"
+fi
+
+step="done"
+passes="Release"
+if [ "$run_asan" -eq 1 ]; then passes+=" + ASan/UBSan"; fi
+printf '\ntest.sh: all passed (%s)\n' "$passes"
