@@ -17,6 +17,7 @@ add_library(tb_retarget
   graph/tensor_types.cc
   nodes/joint_state_retargeter.cc
   nodes/joint_state_source.cc
+  nodes/so101_joint_pipeline.cc
   nodes/tensor_reorderer.cc
   nodes/value_input.cc
 )

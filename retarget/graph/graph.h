@@ -38,7 +38,12 @@ struct OutputSelector {
 };
 
 /// An input name and the output that feeds it.
-using Connections = std::vector<std::pair<std::string, OutputSelector>>;
+struct Connection {
+  Connection(std::string_view input_name, OutputSelector output) : input(input_name), source(output) {}
+  std::string input;
+  OutputSelector source;
+};
+using Connections = std::vector<Connection>;
 
 /// A node inside a GraphBuilder.
 class NodeHandle {

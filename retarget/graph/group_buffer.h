@@ -33,7 +33,7 @@ constexpr DType DTypeOf() {
 /// The value of one group: every slot's data plus whether the group is present.
 ///
 /// A buffer starts absent. Any write through a mutable accessor makes it present; set_absent() makes it absent
-/// again without touching the slot data. Reading an absent group is a programming error (asserted in debug builds):
+/// again without touching the slot data. The data of an absent group has no meaning (it may be stale), so
 /// check present() first. Accessors check the slot kind in debug builds only, because they sit in the per-frame path.
 class GroupBuffer {
  public:
@@ -91,8 +91,8 @@ class GroupBuffer {
     return joint_states_[type_->slot_offset(slot)];
   }
 
-  /// Copies presence and every slot from a buffer of a compatible type (same layout). Does not allocate unless a
-  /// joint-state frame grows.
+  /// Copies presence and, when present, every slot from a buffer of a compatible type (same layout). Does not
+  /// allocate unless a joint-state frame grows.
   void CopyFrom(const GroupBuffer& other);
 
  private:
