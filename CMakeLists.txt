@@ -21,7 +21,12 @@ find_package(CLI11 REQUIRED CONFIG)
 # Warnings live on an INTERFACE target that our own targets link PRIVATE (ruckig style).
 add_library(tb_warnings INTERFACE)
 target_compile_options(tb_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                                             -Wno-sign-conversion -Wnon-virtual-dtor)
+                                             -Wno-sign-conversion -Wnon-virtual-dtor
+                                             -Wno-missing-field-initializers)  # designated initializers may omit defaulted fields
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 at -O3 reports -Wrestrict inside libstdc++'s std::string concatenation (GCC bug 105329), not in our code.
+  target_compile_options(tb_warnings INTERFACE -Wno-restrict)
+endif()
 if(TB_WARNINGS_AS_ERRORS)
   target_compile_options(tb_warnings INTERFACE -Werror)
 endif()

@@ -24,9 +24,9 @@ tb_add_test(retarget_tests
     retarget/value_input_test.cc
   LIBS tb::retarget)
 
-# Its own executable: it replaces the global operator new to count allocations.
+# Its own executable: it links the counting operator new of tests/support.
 tb_add_test(allocation_tests
-  SOURCES retarget/allocation_test.cc
+  SOURCES retarget/allocation_test.cc support/counting_allocator.cc
   LIBS tb::retarget)
 
 tb_add_test(pipeline_tests

@@ -1,45 +1,20 @@
-// Proves that a frame step performs no heap allocation: this executable replaces the global operator new with one
-// that counts, and every test counts the allocations of steady-state frames after a warm-up frame.
+// Proves that a frame step performs no heap allocation: this executable links the counting operator new of
+// tests/support, and every test counts the allocations of steady-state frames after a warm-up frame.
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "retarget/graph/graph.h"
 #include "retarget/nodes/so101_joint_pipeline.h"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/support/counting_allocator.h"
 
 namespace tb::retarget {
 namespace {
 
-constexpr int kFrames = 1000;
+using tb::testing::CountAllocations;
 
-// Counts the allocations made by `body` only.
-template <typename Body>
-long CountAllocations(Body&& body) {
-  g_allocations = 0;
-  g_counting = true;
-  body();
-  g_counting = false;
-  return g_allocations.load();
-}
+constexpr int kFrames = 1000;
 
 void FillSo101Frame(JointStateFrame& frame, double phase) {
   const std::vector<std::string>& names = So101JointNames();
@@ -53,7 +28,11 @@ void FillSo101Frame(JointStateFrame& frame, double phase) {
 
 TEST(AllocationTest, CounterSeesAllocations) {
   // The counter must be able to fail: a deliberate allocation is seen.
-  EXPECT_GE(CountAllocations([] { delete new int(1); }), 1);
+  EXPECT_GE(CountAllocations([] {
+              std::vector<int> buffer(1000);
+              asm volatile("" : : "r"(buffer.data()) : "memory");  // keep the allocation from being elided
+            }),
+            1);
 }
 
 TEST(AllocationTest, So101JointPipelineStepDoesNotAllocate) {
