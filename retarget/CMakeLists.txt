@@ -17,6 +17,7 @@ add_library(tb_retarget
   graph/tensor_types.cc
   nodes/joint_state_retargeter.cc
   nodes/joint_state_source.cc
+  nodes/rate_limiters.cc
   nodes/so101_joint_pipeline.cc
   nodes/tensor_reorderer.cc
   nodes/value_input.cc
@@ -34,3 +35,5 @@ add_library(tb_pipeline
 add_library(tb::pipeline ALIAS tb_pipeline)
 target_link_libraries(tb_pipeline PUBLIC tb::retarget PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
 tb_configure_target(tb_pipeline)
+
+add_subdirectory(kinematics)

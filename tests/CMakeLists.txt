@@ -7,7 +7,7 @@ function(tb_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gmock_main tb_warnings)
-  target_compile_definitions(${name} PRIVATE TB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  target_compile_definitions(${name} PRIVATE TB_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
                                              TB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
@@ -18,6 +18,7 @@ tb_add_test(retarget_tests
     retarget/joint_state_retargeter_test.cc
     retarget/joint_state_source_test.cc
     retarget/parameter_state_test.cc
+    retarget/rate_limiter_test.cc
     retarget/standard_groups_test.cc
     retarget/tensor_reorderer_test.cc
     retarget/tensor_types_test.cc
@@ -33,7 +34,8 @@ tb_add_test(pipeline_tests
   SOURCES
     retarget/frames_jsonl_test.cc
     retarget/pipeline_file_test.cc
-  LIBS tb::pipeline)
+  LIBS tb::pipeline
+  LABELS pipeline)
 
 # Shell smoke tests of the installed-style executable (MuJoCo's testspeed_test.sh idea).
 add_test(NAME cli_smoke
@@ -42,3 +44,5 @@ set_tests_properties(cli_smoke PROPERTIES LABELS cli)
 
 # Layering: retarget/ and devices/ never include MuJoCo or GL (design guide §6.1).
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})
+
+add_subdirectory(kinematics)

@@ -18,7 +18,7 @@ std::string_view JointStateSourceStatusName(JointStateSource::Status status) {
 }
 
 JointStateSource::JointStateSource(std::string name, JointStateSourceConfig config)
-    : Node(std::move(name)), config_(std::move(config)) {
+    : Node(std::move(name)), config_(std::move(config)), wire_index_hint_(config_.joint_names.size(), 0) {
   TB_THROW_UNLESS(!config_.joint_names.empty(), "JointStateSource(): node '", this->name(),
                   "': joint_names is empty; list the device joints to emit");
   for (std::size_t i = 0; i < config_.joint_names.size(); ++i) {
@@ -40,9 +40,18 @@ void JointStateSource::Compute(const NodeInputs& inputs, NodeOutputs& outputs, c
     return;  // outputs start absent every frame
   }
   const JointStateFrame& frame = device.joint_state(0);
+  // Devices send the same joints in the same order every frame, so each joint is first looked for where it was
+  // last time. That shortcut is only taken when the frame holds exactly the configured joints: then, if every one
+  // is found, each sits at its own index and no name can be duplicated, so "the last occurrence wins" still holds.
+  const bool same_size = frame.joints.size() == config_.joint_names.size();
   for (std::size_t j = 0; j < config_.joint_names.size(); ++j) {
-    // A linear scan: frames hold a handful of joints, so this beats any index structure.
-    const JointSample* sample = frame.Find(config_.joint_names[j]);
+    const std::string& name = config_.joint_names[j];
+    const JointSample* sample = nullptr;
+    if (same_size && wire_index_hint_[j] < frame.joints.size() && frame.joints[wire_index_hint_[j]].name == name) {
+      sample = &frame.joints[wire_index_hint_[j]];
+    } else if ((sample = frame.Find(name)) != nullptr) {
+      wire_index_hint_[j] = static_cast<std::size_t>(sample - frame.joints.data());
+    }
     if (sample == nullptr) {
       last_status_ = Status::kMissingJoint;
       last_bad_joint_ = j;

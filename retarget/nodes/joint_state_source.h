@@ -57,6 +57,7 @@ class JointStateSource final : public Node {
 
  private:
   JointStateSourceConfig config_;
+  std::vector<std::size_t> wire_index_hint_;  // per configured joint: where it was in the previous frame
   Status last_status_ = Status::kNoFrame;
   std::size_t last_bad_joint_ = 0;
   std::int64_t missing_joint_frames_ = 0;

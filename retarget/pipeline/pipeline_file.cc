@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -192,10 +191,9 @@ std::pair<std::string, std::string> ReadSelector(const YAML::Node& value, int fa
 // The part of a reader that outlives it: the loader checks the unknown keys after the factory has returned, and
 // the readers GetObjectList makes are owned by the factory.
 struct ConfigState {
-  YAML::Node map;  // a mapping, or undefined for an absent `config:`
-  int line = 1;    // of the mapping, or of the node entry when there is none
+  int line = 1;        // of the mapping, or of the node entry when there is no `config:`
   std::string prefix;  // "" for the top level, "inputs[0]." for an element of a list of objects
-  std::vector<Entry> entries;
+  std::vector<Entry> entries;  // they hold the YAML nodes, so the document lives as long as a reader
   std::vector<std::string> known;  // declared or asked for, in that order
   std::vector<std::shared_ptr<ConfigState>> children;
 };
@@ -268,7 +266,8 @@ struct ConfigReader::Impl {
   std::vector<std::pair<std::string, Value>> Map(const Entry& entry, std::string_view expected, Convert convert) const {
     if (!entry.value.IsMap()) FailValue(entry, entry.value, internal::Concat("a mapping of string to ", expected));
     std::vector<std::pair<std::string, Value>> out;
-    for (const Entry& item : MapEntries(entry.value, where, internal::Concat("config key '", Name(entry.key), "': key"))) {
+    for (const Entry& item :
+         MapEntries(entry.value, where, internal::Concat("config key '", Name(entry.key), "': key"))) {
       std::optional<Value> value = convert(item.value);
       if (!value) FailValue(entry, item.value, expected, internal::Concat(" key '", item.key, "'"));
       out.emplace_back(item.key, std::move(*value));
@@ -288,7 +287,6 @@ namespace {
 
 std::shared_ptr<ConfigState> MakeConfigState(const YAML::Node& map, int line, std::string prefix, const Where& where) {
   auto state = std::make_shared<ConfigState>();
-  state->map = map;
   state->line = line;
   state->prefix = std::move(prefix);
   if (map.IsDefined() && map.IsMap()) {

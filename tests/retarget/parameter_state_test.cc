@@ -883,7 +883,10 @@ TEST(ParameterStateThreadTest, ValuesSeenByTheComputeThreadChangeOnlyAtSync) {
 
   constexpr int kWrites = 2000;
   std::atomic<bool> writer_done{false};
+  std::atomic<bool> first_frame_started{false};
   std::thread writer([&] {
+    // Start writing only once the compute loop runs, so the two overlap even when this thread is fast.
+    while (!first_frame_started.load()) std::this_thread::yield();
     for (int i = 1; i <= kWrites; ++i) {
       const double v = i;
       state.Set({{"a", v}, {"b", -v}});  // one batch: a frame sees both halves of it or neither
@@ -896,9 +899,10 @@ TEST(ParameterStateThreadTest, ValuesSeenByTheComputeThreadChangeOnlyAtSync) {
   int inconsistent_frames = 0;
   int went_backwards = 0;
   double previous_a = 0.0;
-  while (!writer_done.load()) {
+  do {
     state.Sync();  // frame start
     ++frames;
+    first_frame_started.store(true);
     const double a_at_start = a;
     const double b_at_start = b;
     // "Work" during which the writer keeps setting values.
@@ -907,7 +911,7 @@ TEST(ParameterStateThreadTest, ValuesSeenByTheComputeThreadChangeOnlyAtSync) {
     if (a != -b) ++inconsistent_frames;
     if (a < previous_a) ++went_backwards;
     previous_a = a;
-  }
+  } while (!writer_done.load());
   writer.join();
   EXPECT_GT(frames, 0);
   EXPECT_EQ(changed_within_frame, 0);

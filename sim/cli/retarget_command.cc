@@ -1,0 +1,198 @@
+#include "sim/cli/retarget_command.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <string_view>
+#include <utility>
+
+#include "retarget/core/error.h"
+#include "retarget/graph/graph.h"
+#include "retarget/pipeline/frames_jsonl.h"
+#include "retarget/pipeline/pipeline_file.h"
+
+namespace tb::cli {
+namespace {
+
+constexpr std::string_view kStdinName = "<stdin>";
+
+// Reads lines from a file or stdin with POSIX getline: one buffer reused for every line, and a line is returned as
+// soon as it arrives, which the interactive mode needs.
+class LineSource {
+ public:
+  explicit LineSource(const std::string& path) : name_(path == "-" ? std::string(kStdinName) : path) {
+    if (path == "-") {
+      file_ = stdin;
+    } else {
+      file_ = std::fopen(path.c_str(), "rb");
+      if (file_ == nullptr) TB_THROW("retarget: cannot open frames '", path, "': ", std::strerror(errno));
+      owned_ = true;
+    }
+  }
+  ~LineSource() {
+    std::free(buffer_);
+    if (owned_) std::fclose(file_);
+  }
+  LineSource(const LineSource&) = delete;
+  LineSource& operator=(const LineSource&) = delete;
+
+  /// The next line without its '\n'; false at the end of the input.
+  bool Next(std::string_view& line) {
+    const ssize_t length = ::getline(&buffer_, &capacity_, file_);
+    if (length < 0) {
+      if (std::ferror(file_)) TB_THROW("retarget: cannot read frames '", name_, "': ", std::strerror(errno));
+      return false;
+    }
+    line = std::string_view(buffer_, static_cast<std::size_t>(length));
+    if (!line.empty() && line.back() == '\n') line.remove_suffix(1);
+    return true;
+  }
+
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+  std::FILE* file_ = nullptr;
+  bool owned_ = false;
+  char* buffer_ = nullptr;  // owned by getline's malloc/realloc
+  std::size_t capacity_ = 0;
+};
+
+// Writes to stdout, or to a temporary file beside the output that Commit() renames into place. Without a Commit
+// (an exception unwinding) the temporary file is removed, so no half-written output is left behind.
+class OutputSink {
+ public:
+  explicit OutputSink(const std::string& path) : path_(path) {
+    if (path.empty()) {
+      file_ = stdout;
+      name_ = "<stdout>";
+      return;
+    }
+    const std::filesystem::path target(path);
+    temporary_ = (target.parent_path() / ("." + target.filename().string() + "." + std::to_string(::getpid()) +
+                                          ".tmp"))
+                     .string();
+    // O_EXCL: never write through someone else's file; 0666 so that the umask decides, as for any new file.
+    const int fd = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      TB_THROW("retarget: cannot create the temporary file '", temporary_, "' for --out '", path,
+               "': ", std::strerror(errno));
+    }
+    file_ = ::fdopen(fd, "wb");
+    if (file_ == nullptr) {
+      const int error = errno;
+      ::close(fd);
+      ::unlink(temporary_.c_str());
+      TB_THROW("retarget: cannot open '", temporary_, "': ", std::strerror(error));
+    }
+    name_ = path;
+  }
+  ~OutputSink() {
+    if (!temporary_.empty() && file_ != nullptr) {  // not committed
+      std::fclose(file_);
+      ::unlink(temporary_.c_str());
+    }
+  }
+  OutputSink(const OutputSink&) = delete;
+  OutputSink& operator=(const OutputSink&) = delete;
+
+  void Write(std::string_view text) {
+    if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) ThrowWriteError();
+  }
+  void Flush() {
+    if (std::fflush(file_) != 0) ThrowWriteError();
+  }
+
+  void Commit() {
+    Flush();
+    if (temporary_.empty()) return;
+    if (::fsync(::fileno(file_)) != 0) ThrowWriteError();
+    std::FILE* file = std::exchange(file_, nullptr);
+    if (std::fclose(file) != 0) {
+      const int error = errno;
+      ::unlink(temporary_.c_str());
+      TB_THROW("retarget: cannot write '", name_, "': ", std::strerror(error));
+    }
+    if (std::rename(temporary_.c_str(), path_.c_str()) != 0) {
+      const int error = errno;
+      ::unlink(temporary_.c_str());
+      TB_THROW("retarget: cannot rename '", temporary_, "' to '", path_, "': ", std::strerror(error));
+    }
+  }
+
+ private:
+  [[noreturn]] void ThrowWriteError() const {
+    TB_THROW("retarget: cannot write '", name_, "': ", std::strerror(errno));
+  }
+
+  std::string path_;
+  std::string name_;
+  std::string temporary_;  // empty for stdout
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace
+
+void AddRetargetCommand(CLI::App& app) {
+  auto options = std::make_shared<RetargetOptions>();
+  CLI::App* command = app.add_subcommand(
+      "retarget", "Run a pipeline file on JSON-lines frames and write one JSON line of graph outputs per frame");
+  command->add_option("--pipeline", options->pipeline, "Pipeline file (YAML or JSON)")->required();
+  command
+      ->add_option("--frames", options->frames,
+                   "Frames, one JSON object per line; '-' reads stdin and flushes each output line at once")
+      ->required();
+  command->add_option("--out", options->out,
+                      "Output file (default: stdout); written to a temporary file and renamed on success");
+  command->footer(
+      "Input line:  {\"t_ns\": 0, \"reset\": false, \"state\": \"running\", "
+      "\"inputs\": {\"<leaf id>\": {\"<input>\": VALUE or null}}}\n"
+      "Output line: {\"t_ns\": 0, \"outputs\": {\"action\": {\"action_flat\": [...]}}}\n"
+      "The formats are specified in retarget/pipeline/pipeline_file.h and retarget/pipeline/frames_jsonl.h.\n");
+  command->callback([options] { RunRetarget(*options); });
+}
+
+void RunRetarget(const RetargetOptions& options) {
+  retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
+  LineSource input(options.frames);
+  OutputSink output(options.out);
+  const bool interactive = options.frames == "-";
+
+  pipeline::FrameReader reader(graph, input.name());
+  pipeline::FrameWriter writer(graph);
+  std::string text;  // one output line, its capacity reused
+  std::string_view line;
+  std::size_t line_number = 0;
+  std::size_t frames = 0;
+  std::chrono::steady_clock::duration compute_time{0};
+  while (input.Next(line)) {
+    ++line_number;
+    const retarget::ComputeContext context = reader.ReadLine(line, line_number);
+    const auto start = std::chrono::steady_clock::now();
+    graph.Compute(context);
+    compute_time += std::chrono::steady_clock::now() - start;
+    ++frames;
+
+    text.clear();
+    writer.AppendLine(context.graph_time.sim_time_ns, text);
+    output.Write(text);
+    if (interactive) output.Flush();  // a driving process waits for this answer before it sends the next frame
+  }
+  output.Commit();
+
+  const double mean_us =
+      frames == 0 ? 0.0 : std::chrono::duration<double, std::micro>(compute_time).count() / static_cast<double>(frames);
+  std::fprintf(stderr, "teleopbench retarget: %zu frames, mean Graph::Compute time %.3f us per frame\n", frames,
+               mean_us);
+}
+
+}  // namespace tb::cli

@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# Smoke test of the teleopbench executable (the idea of MuJoCo's testspeed_test.sh): run it as a user would and
+# check exit codes and key output lines.
+#
+#   bash tests/cli/cli_smoke_test.sh <teleopbench binary> <source dir>
+set -euo pipefail
+
+bin=$1
+src=$2
+pipeline="$src/scenes/pipelines/so101_joint_mirror.yaml"
+frames="$src/tests/data/so101_mirror.frames.jsonl"
+bad_frames="$src/tests/data/so101_mirror_bad.frames.jsonl"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+fail() {
+  echo "cli_smoke: FAIL: $*" >&2
+  exit 1
+}
+
+first_action='{"t_ns":0,"outputs":{"action":{"action_flat":[0.1,0.2,0.3,0.4,0.5,0.6]}}}'
+last_action='{"t_ns":30000000,"outputs":{"action":{"action_flat":[-0.5,0.25,1.5,-1,0,0.75]}}}'
+
+# --help lists the subcommand; --version prints the version.
+help=$("$bin" --help) || fail "--help exited with $?"
+grep -q '^  retarget ' <<<"$help" || fail "--help does not list retarget: $help"
+version=$("$bin" --version) || fail "--version exited with $?"
+[[ $version =~ ^teleopbench\ [0-9]+\.[0-9]+\.[0-9]+$ ]] || fail "--version printed '$version'"
+retarget_help=$("$bin" retarget --help) || fail "retarget --help exited with $?"
+grep -q -- '--pipeline' <<<"$retarget_help" || fail "retarget --help does not show --pipeline"
+
+# A subcommand is required.
+if "$bin" >/dev/null 2>"$work/no_command.err"; then fail "no subcommand exited with 0"; fi
+grep -q '^teleopbench: error: ' "$work/no_command.err" || fail "no subcommand: $(cat "$work/no_command.err")"
+
+# The example pipeline on a small frames file, to --out.
+"$bin" retarget --pipeline "$pipeline" --frames "$frames" --out "$work/out.jsonl" 2>"$work/run.err" ||
+  fail "retarget exited with $?: $(cat "$work/run.err")"
+[[ $(wc -l <"$work/out.jsonl") -eq 4 ]] || fail "expected 4 output lines, got $(wc -l <"$work/out.jsonl")"
+[[ $(sed -n 1p "$work/out.jsonl") == "$first_action" ]] || fail "line 1: $(sed -n 1p "$work/out.jsonl")"
+[[ $(sed -n 2p "$work/out.jsonl") == "${first_action/\"t_ns\":0/\"t_ns\":10000000}" ]] ||
+  fail "line 2 (held action): $(sed -n 2p "$work/out.jsonl")"
+[[ $(sed -n 4p "$work/out.jsonl") == "$last_action" ]] || fail "line 4: $(sed -n 4p "$work/out.jsonl")"
+grep -q '^teleopbench retarget: 4 frames, mean Graph::Compute time [0-9.]* us per frame$' "$work/run.err" ||
+  fail "summary: $(cat "$work/run.err")"
+[[ $(ls -A "$work" | grep -c '\.tmp$' || true) -eq 0 ]] || fail "a temporary file was left behind"
+
+# The same to stdout.
+[[ $("$bin" retarget --pipeline "$pipeline" --frames "$frames" 2>/dev/null | sed -n 4p) == "$last_action" ]] ||
+  fail "stdout output differs"
+
+# A bad frame line: exit 1, one error line naming the file and line 3, and no output file (nor a temporary one).
+status=0
+"$bin" retarget --pipeline "$pipeline" --frames "$bad_frames" --out "$work/bad.jsonl" 2>"$work/bad.err" || status=$?
+[[ $status -eq 1 ]] || fail "bad frames exited with $status"
+[[ $(wc -l <"$work/bad.err") -eq 1 ]] || fail "expected one error line: $(cat "$work/bad.err")"
+grep -q "^teleopbench: error: .*so101_mirror_bad.frames.jsonl:3: leaf 'leader' input 'deviceio_joint_state'" \
+  "$work/bad.err" || fail "bad frames message: $(cat "$work/bad.err")"
+[[ ! -e "$work/bad.jsonl" ]] || fail "a failed run left $work/bad.jsonl"
+[[ $(ls -A "$work" | grep -c '\.tmp$' || true) -eq 0 ]] || fail "a failed run left a temporary file"
+
+# A failed run does not touch an existing output file.
+cp "$work/out.jsonl" "$work/keep.jsonl"
+"$bin" retarget --pipeline "$pipeline" --frames "$bad_frames" --out "$work/keep.jsonl" 2>/dev/null && fail "exit 0"
+cmp -s "$work/out.jsonl" "$work/keep.jsonl" || fail "a failed run changed an existing output file"
+
+# A bad pipeline file: its line in the message.
+printf 'nodes:\n  - id: x\n    kind: Foo\noutputs: {a: [x, y]}\n' >"$work/bad.yaml"
+status=0
+"$bin" retarget --pipeline "$work/bad.yaml" --frames "$frames" 2>"$work/pipe.err" >/dev/null || status=$?
+[[ $status -eq 1 ]] || fail "bad pipeline exited with $status"
+grep -q "^teleopbench: error: .*bad.yaml:3: node 'x': unknown kind 'Foo'" "$work/pipe.err" ||
+  fail "bad pipeline message: $(cat "$work/pipe.err")"
+
+# stdin: two piped lines give two answers.
+line1=$(sed -n 1p "$frames")
+line2=$(sed -n 2p "$frames")
+piped=$(printf '%s\n%s\n' "$line1" "$line2" | "$bin" retarget --pipeline "$pipeline" --frames - 2>/dev/null)
+[[ $(wc -l <<<"$piped") -eq 2 ]] || fail "piped stdin: expected 2 lines, got: $piped"
+
+# Interactive: each answer arrives before the next frame is sent (the output is flushed per line).
+coproc RETARGET { "$bin" retarget --pipeline "$pipeline" --frames - 2>/dev/null; }
+# Copied at once: bash unsets the coproc's variables as soon as it has reaped the process.
+retarget_pid=$RETARGET_PID
+to_tb=${RETARGET[1]}
+from_tb=${RETARGET[0]}
+echo "$line1" >&"$to_tb"
+read -r -t 10 answer1 <&"$from_tb" || fail "no answer to the first frame within 10 s (output not flushed?)"
+[[ $answer1 == "$first_action" ]] || fail "interactive answer 1: $answer1"
+echo "$line2" >&"$to_tb"
+read -r -t 10 answer2 <&"$from_tb" || fail "no answer to the second frame within 10 s"
+[[ $answer2 == "${first_action/\"t_ns\":0/\"t_ns\":10000000}" ]] || fail "interactive answer 2: $answer2"
+exec {to_tb}>&-
+wait "$retarget_pid" || fail "interactive run exited with $?"
+
+echo "cli_smoke: OK"

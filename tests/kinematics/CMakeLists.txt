@@ -1,0 +1,18 @@
+# Kinematics tests. Fixtures are read from tests/data through TB_SOURCE_DIR (tb_add_test's TB_TEST_DATA_DIR points
+# at the calling directory, tests/kinematics/data, which does not exist).
+tb_add_test(kinematics_tests
+  SOURCES kinematics_test.cc
+  LIBS tb::kinematics)
+
+# The cross-check against MuJoCo's own kinematics: MuJoCo is allowed in tests, never in retarget/.
+find_package(mujoco REQUIRED CONFIG)
+tb_add_test(kinematics_mujoco_tests
+  SOURCES mujoco_crosscheck_test.cc
+  LIBS tb::kinematics mujoco::mujoco
+  LABELS mujoco)
+
+# Its own executable: it replaces operator new (tests/support) and wraps malloc, which Eigen calls directly.
+tb_add_test(kinematics_allocation_tests
+  SOURCES kinematics_allocation_test.cc ../support/counting_allocator.cc
+  LIBS tb::kinematics)
+target_link_options(kinematics_allocation_tests PRIVATE -Wl,--wrap=malloc)
