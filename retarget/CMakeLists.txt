@@ -23,7 +23,7 @@ add_library(tb_retarget
   nodes/value_input.cc
 )
 add_library(tb::retarget ALIAS tb_retarget)
-target_link_libraries(tb_retarget PUBLIC tb::core Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(tb_retarget PUBLIC tb::core tb::kinematics Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 tb_configure_target(tb_retarget)
 
 # tb::pipeline -- declarative pipeline files (YAML or JSON) and the JSON-lines frame format of `teleopbench retarget`.

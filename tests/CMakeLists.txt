@@ -15,6 +15,7 @@ endfunction()
 tb_add_test(retarget_tests
   SOURCES
     retarget/graph_test.cc
+    retarget/joint_state_ee_pose_test.cc
     retarget/joint_state_retargeter_test.cc
     retarget/joint_state_source_test.cc
     retarget/parameter_state_test.cc

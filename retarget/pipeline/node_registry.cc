@@ -6,6 +6,7 @@
 #include "retarget/graph/standard_groups.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/joint_state_source.h"
+#include "retarget/nodes/rate_limiters.h"
 #include "retarget/nodes/tensor_reorderer.h"
 #include "retarget/nodes/value_input.h"
 
@@ -42,7 +43,7 @@ std::unique_ptr<Node> MakeJointStateRetargeter(const std::string& id, ConfigRead
   retargeter.scale = ToMap(config.GetOptionalDoubleMap("scale"));
   retargeter.offset = ToMap(config.GetOptionalDoubleMap("offset"));
   retargeter.sign = ToMap(config.GetOptionalDoubleMap("sign"));
-  retargeter.urdf_path = config.GetOptionalString("urdf_path");
+  retargeter.urdf_path = config.GetOptionalPath("urdf_path");
   retargeter.ee_link = config.GetOptionalString("ee_link");
   if (std::optional<std::string> gripper = config.GetOptionalString("gripper_joint")) {
     retargeter.gripper_joint = std::move(*gripper);
@@ -94,6 +95,45 @@ std::unique_ptr<Node> MakeValueInput(const std::string& id, ConfigReader& config
   return std::make_unique<retarget::ValueInput>(id, std::move(*group), optional);
 }
 
+// The settings both rate limiters share. `max_consecutive_rejections: 0` stands for upstream's None: anomalous
+// frames are refused for ever (the C++ config's std::nullopt).
+retarget::RateLimiterConfig ReadCommonRateLimits(ConfigReader& config) {
+  retarget::RateLimiterConfig limits;
+  limits.nominal_dt = config.GetOptionalDouble("nominal_dt").value_or(limits.nominal_dt);
+  limits.max_dt = config.GetOptionalDouble("max_dt").value_or(limits.max_dt);
+  limits.min_dt = config.GetOptionalDouble("min_dt").value_or(limits.min_dt);
+  if (std::optional<double> cap = config.GetOptionalDouble("max_consecutive_rejections")) {
+    TB_THROW_UNLESS(*cap >= 0 && *cap <= 1e9 && *cap == static_cast<double>(static_cast<int>(*cap)),
+                    "config key 'max_consecutive_rejections': expected a whole number >= 0 (0: refuse for ever), got ",
+                    *cap);
+    limits.max_consecutive_rejections =
+        *cap == 0 ? std::nullopt : std::optional<int>(static_cast<int>(*cap));
+  }
+  return limits;
+}
+
+std::unique_ptr<Node> MakeEePoseRateLimiter(const std::string& id, ConfigReader& config) {
+  config.ExpectKeys({"max_linear_velocity", "max_angular_velocity", "nominal_dt", "max_dt", "min_dt",
+                     "reject_linear_velocity", "reject_angular_velocity", "max_consecutive_rejections"});
+  retarget::RateLimiterConfig limits = ReadCommonRateLimits(config);
+  limits.max_linear_velocity = config.GetOptionalDouble("max_linear_velocity").value_or(limits.max_linear_velocity);
+  limits.max_angular_velocity = config.GetOptionalDouble("max_angular_velocity").value_or(limits.max_angular_velocity);
+  limits.reject_linear_velocity = config.GetOptionalDouble("reject_linear_velocity");
+  limits.reject_angular_velocity = config.GetOptionalDouble("reject_angular_velocity");
+  return std::make_unique<retarget::EePoseRateLimiter>(id, std::move(limits));
+}
+
+std::unique_ptr<Node> MakeJointRateLimiter(const std::string& id, ConfigReader& config) {
+  config.ExpectKeys({"joint_names", "max_joint_velocity", "joint_velocity_overrides", "nominal_dt", "max_dt", "min_dt",
+                     "reject_joint_velocity", "max_consecutive_rejections"});
+  std::vector<std::string> joint_names = config.GetStringList("joint_names");
+  retarget::RateLimiterConfig limits = ReadCommonRateLimits(config);
+  limits.max_joint_velocity = config.GetOptionalDouble("max_joint_velocity").value_or(limits.max_joint_velocity);
+  limits.joint_velocity_overrides = ToMap(config.GetOptionalDoubleMap("joint_velocity_overrides"));
+  limits.reject_joint_velocity = config.GetOptionalDouble("reject_joint_velocity");
+  return std::make_unique<retarget::JointRateLimiter>(id, std::move(joint_names), std::move(limits));
+}
+
 }  // namespace
 
 NodeRegistry& NodeRegistry::Global() {
@@ -130,6 +170,8 @@ void RegisterBuiltInKinds(NodeRegistry& registry) {
   registry.Register(std::string(retarget::JointStateRetargeter::kKind), &MakeJointStateRetargeter);
   registry.Register(std::string(retarget::TensorReorderer::kKind), &MakeTensorReorderer);
   registry.Register(std::string(retarget::ValueInput::kKind), &MakeValueInput);
+  registry.Register(std::string(retarget::EePoseRateLimiter::kKind), &MakeEePoseRateLimiter);
+  registry.Register(std::string(retarget::JointRateLimiter::kKind), &MakeJointRateLimiter);
 }
 
 }  // namespace tb::pipeline

@@ -63,6 +63,9 @@ class ConfigReader {
 
   std::string GetString(std::string_view key);
   std::optional<std::string> GetOptionalString(std::string_view key);
+  /// A file path. A relative path is taken relative to the directory of the pipeline file, so a pipeline and the
+  /// files it names (a URDF) can move together.
+  std::optional<std::string> GetOptionalPath(std::string_view key);
   /// A string that must be one of `choices`; the message lists them.
   std::string GetChoice(std::string_view key, std::initializer_list<std::string_view> choices);
   std::optional<std::string> GetOptionalChoice(std::string_view key, std::initializer_list<std::string_view> choices);

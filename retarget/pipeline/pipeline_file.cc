@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -332,6 +333,12 @@ std::optional<std::string> ConfigReader::GetOptionalString(std::string_view key)
   const Entry* entry = impl_->Find(key);
   if (entry == nullptr) return std::nullopt;
   return impl_->String(*entry);
+}
+
+std::optional<std::string> ConfigReader::GetOptionalPath(std::string_view key) {
+  std::optional<std::string> value = GetOptionalString(key);
+  if (!value || std::filesystem::path(*value).is_absolute()) return value;
+  return (std::filesystem::path(impl_->where.source).parent_path() / *value).lexically_normal().string();
 }
 
 std::string ConfigReader::GetChoice(std::string_view key, std::initializer_list<std::string_view> choices) {

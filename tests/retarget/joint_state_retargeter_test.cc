@@ -157,7 +157,7 @@ TEST(JointStateRetargeterTest, ConfigurationErrorsNameTheNodeAndJoint) {
   EXPECT_THAT([&] { make({.device_joints = {"a", "a"}}); },
               ThrowsMessage<Error>(HasSubstr("joint 'a' is listed twice in device_joints")));
   EXPECT_THAT([] { JointStateRetargeter("leader", JointStateRetargeterMode::kEePose, {.device_joints = {"a"}}); },
-              ThrowsMessage<Error>(HasSubstr("ee_pose mode needs URDF forward kinematics")));
+              ThrowsMessage<Error>(HasSubstr("ee_pose mode requires urdf_path and ee_link")));
   EXPECT_THAT([] { (void)ParseJointStateRetargeterMode("pose"); },
               ThrowsMessage<Error>(HasSubstr("mode must be 'joint' or 'ee_pose', got 'pose'")));
 }

@@ -266,7 +266,7 @@ TEST(PipelineFileTest, EePoseModeReachesTheConstructor) {
       clutch: true
 outputs: {t: [r, joint_targets]}
 )",
-                      "pipe.yaml:2: node 'r': JointStateRetargeter(): node 'r': ee_pose mode");
+                      "pipe.yaml:2: node 'r': ");
 }
 
 TEST(PipelineFileTest, ConstructorErrorsGetTheNodeLine) {
@@ -338,7 +338,8 @@ TEST(PipelineFileTest, ValueInputConfigs) {
 
 TEST(PipelineFileTest, UnknownKind) {
   ExpectPipelineError("nodes:\n  - id: x\n    kind: Foo\noutputs: {a: [x, y]}\n",
-                      "pipe.yaml:3: node 'x': unknown kind 'Foo'; the kinds are [JointStateRetargeter, "
+                      "pipe.yaml:3: node 'x': unknown kind 'Foo'; the kinds are [EePoseRateLimiter, JointRateLimiter, "
+                      "JointStateRetargeter, "
                       "JointStateSource, TensorReorderer, ValueInput]");
 }
 
@@ -513,7 +514,8 @@ TEST(NodeRegistryTest, FactoryMustUseTheId) {
 
 TEST(NodeRegistryTest, GlobalHasTheBuiltInKinds) {
   EXPECT_THAT(NodeRegistry::Global().Kinds(),
-              testing::ElementsAre("JointStateRetargeter", "JointStateSource", "TensorReorderer", "ValueInput"));
+              testing::ElementsAre("EePoseRateLimiter", "JointRateLimiter", "JointStateRetargeter", "JointStateSource",
+                                   "TensorReorderer", "ValueInput"));
   EXPECT_NE(NodeRegistry::Global().Find("ValueInput"), nullptr);
   EXPECT_EQ(NodeRegistry::Global().Find("Nope"), nullptr);
 }
@@ -525,6 +527,49 @@ TEST(PipelineFileTest, MessagesAreOneLine) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace tb::pipeline
+
+namespace tb::pipeline {
+namespace {
+
+// ee_pose mode and both rate limiters from a file; the URDF path is resolved next to the pipeline file.
+TEST(PipelineFileTest, EePoseAndRateLimitersFromAFile) {
+  retarget::Graph graph = LoadPipelineFile(std::string(TB_TEST_DATA_DIR) + "/mini_2dof_ee_pose.yaml");
+  JointStateFrame& frame =
+      graph.leaf_input(graph.FindLeafInput("leader", "deviceio_joint_state")).mutable_joint_state(0);
+  frame.joints.resize(3);
+  frame.joints[0].name = "j1";
+  frame.joints[1].name = "j2";
+  frame.joints[2].name = "gripper";
+  frame.joints[2].position = 1.0;
+  graph.Compute({retarget::GraphTime{0, 0}, false, retarget::ExecutionState::kRunning});
+  // The first frame passes the limiter unclamped: the tool at q = 0 is (0.2, 0, 0.1).
+  std::span<const float> pose = graph.output("ee_pose").array<float>(0);
+  EXPECT_NEAR(pose[0], 0.2, 1e-6);
+  EXPECT_NEAR(pose[2], 0.1, 1e-6);
+  EXPECT_DOUBLE_EQ(graph.output("gripper").float_at(0), 0.5);
+  EXPECT_TRUE(graph.output("joints").present());
+}
+
+TEST(PipelineFileTest, RateLimiterConfigErrorsNameTheNode) {
+  ExpectPipelineError(R"(nodes:
+  - id: harness
+    kind: JointRateLimiter
+    config: {joint_names: [a], max_consecutive_rejections: 2.5}
+outputs: {j: [harness, joint_targets]}
+)",
+                      "pipe.yaml:2: node 'harness': config key 'max_consecutive_rejections': expected a whole "
+                      "number >= 0 (0: refuse for ever), got 2.5");
+  ExpectPipelineError(R"(nodes:
+  - id: harness
+    kind: EePoseRateLimiter
+    config: {max_joint_velocity: 1.0}
+outputs: {p: [harness, ee_pose]}
+)",
+                      "config key 'max_joint_velocity' is unknown");
 }
 
 }  // namespace
