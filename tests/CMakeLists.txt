@@ -26,10 +26,10 @@ tb_add_test(retarget_tests
     retarget/value_input_test.cc
   LIBS tb::retarget)
 
-# Its own executable: it links the counting operator new of tests/support.
+# Its own executable: it links the allocation counter, which replaces operator new.
 tb_add_test(allocation_tests
-  SOURCES retarget/allocation_test.cc support/counting_allocator.cc
-  LIBS tb::retarget)
+  SOURCES retarget/allocation_test.cc
+  LIBS tb::retarget tb_allocation_counter)
 
 tb_add_test(pipeline_tests
   SOURCES

@@ -15,7 +15,10 @@
 #include <benchmark/benchmark.h>
 
 #include "retarget/graph/graph.h"
+#include "retarget/nodes/joint_state_retargeter.h"
+#include "retarget/nodes/joint_state_source.h"
 #include "retarget/nodes/so101_joint_pipeline.h"
+#include "retarget/nodes/tensor_reorderer.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "tests/support/counting_allocator.h"
 
@@ -67,6 +70,51 @@ void BM_So101JointPipelineStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_So101JointPipelineStep);
+
+// The SO-101 ee_pose pipeline (upstream's test_ee_pipeline_action_width shape): JointStateSource -> JointStateRetargeter
+// (ee_pose: URDF FK of gripper_frame_link, gripper normalisation) -> TensorReorderer (8-D action).
+Graph BuildSo101EePosePipeline() {
+  const std::vector<std::string>& joints = So101JointNames();
+  const std::vector<std::string> ee = {"pos_x", "pos_y", "pos_z", "quat_x", "quat_y", "quat_z", "quat_w"};
+  std::vector<std::string> order = ee;
+  order.push_back("gripper_value");
+  GraphBuilder builder;
+  NodeHandle source = builder.Add<JointStateSource>("leader", JointStateSourceConfig{"so101_leader", joints});
+  JointStateRetargeterConfig config{.device_joints = joints};
+  config.urdf_path = std::string(TB_SOURCE_DIR) + "/scenes/so101_leader.urdf";
+  config.ee_link = "gripper_frame_link";
+  config.gripper_open = 1.0;
+  config.gripper_close = 0.0;
+  NodeHandle retargeter = builder.Add<JointStateRetargeter>("leader_ee", JointStateRetargeterMode::kEePose, config);
+  retargeter.Connect({{"joints", source.Output("joints")}});
+  NodeHandle reorderer = builder.Add<TensorReorderer>(
+      "action_reorderer",
+      TensorReordererConfig{.inputs = {{"ee_pose", ee, TensorReordererInputType::kArray},
+                                       {"gripper_command", {"gripper_value"}, TensorReordererInputType::kScalar}},
+                            .output_order = order});
+  reorderer.Connect({{"ee_pose", retargeter.Output("ee_pose")}, {"gripper_command", retargeter.Output("gripper_command")}});
+  return std::move(builder).Build(OutputCombiner({{"action", reorderer.Output("output")}}));
+}
+
+void BM_So101EePosePipelineStep(benchmark::State& state) {
+  Graph graph = BuildSo101EePosePipeline();
+  const LeafInputId device = graph.FindLeafInput("leader", "deviceio_joint_state");
+  const GraphOutputId action = graph.FindOutput("action");
+  ComputeContext context{GraphTime{0, 0}, false, ExecutionState::kRunning};
+  FillFrame(graph.leaf_input(device).mutable_joint_state(0), 0.0);
+  graph.Compute(context);
+  double phase = 0.0;
+  AllocationCounter allocations(state);
+  for (auto _ : state) {
+    phase += 1e-3;
+    JointStateFrame& frame = graph.leaf_input(device).mutable_joint_state(0);
+    for (std::size_t i = 0; i < frame.joints.size(); ++i) frame.joints[i].position = phase + 0.1 * double(i);
+    context.graph_time.sim_time_ns += 11'111'111;
+    graph.Compute(context);
+    benchmark::DoNotOptimize(graph.output(action).array<float>(0)[7]);
+  }
+}
+BENCHMARK(BM_So101EePosePipelineStep);
 
 // The baseline: upstream's per-frame algorithm (dict from the frame, per-name lookups, fresh outputs) in C++.
 void BM_BaselineDictStep(benchmark::State& state) {

@@ -11,8 +11,7 @@ tb_add_test(kinematics_mujoco_tests
   LIBS tb::kinematics mujoco::mujoco
   LABELS mujoco)
 
-# Its own executable: it replaces operator new (tests/support) and wraps malloc, which Eigen calls directly.
+# Its own executable: it links the allocation counter (operator new and malloc, which Eigen calls directly).
 tb_add_test(kinematics_allocation_tests
-  SOURCES kinematics_allocation_test.cc ../support/counting_allocator.cc
-  LIBS tb::kinematics)
-target_link_options(kinematics_allocation_tests PRIVATE -Wl,--wrap=malloc)
+  SOURCES kinematics_allocation_test.cc
+  LIBS tb::kinematics tb_allocation_counter)

@@ -1,9 +1,7 @@
 // Proves that forward kinematics and the queries a per-frame node uses do not allocate once Data exists.
 //
-// Two counters, because there are two ways to the heap: std containers go through operator new (counted by
-// tests/support/counting_allocator, linked in), while Eigen allocates dynamic matrices with std::malloc directly.
-// This executable is linked with -Wl,--wrap=malloc, which sends every malloc call made by the statically linked
-// objects -- our libraries, where Eigen's allocation code is inlined -- through __wrap_malloc below.
+// The allocation counter of tests/support counts both ways to the heap: operator new (std containers) and malloc
+// (which Eigen calls directly for dynamic matrices).
 
 #include <atomic>
 #include <cmath>
@@ -17,37 +15,19 @@
 #include "retarget/kinematics/model.h"
 #include "tests/support/counting_allocator.h"
 
-namespace {
-std::atomic<long> g_mallocs{0};
-}  // namespace
-
-extern "C" void* __real_malloc(std::size_t size);
-extern "C" void* __wrap_malloc(std::size_t size) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __real_malloc(size);
-}
-
 namespace tb::kin {
 namespace {
 
 using tb::testing::CountAllocations;
 
-// Allocations through operator new plus direct malloc calls made while `body` runs.
-template <typename Body>
-long CountHeapUse(Body&& body) {
-  const long mallocs_before = g_mallocs.load();
-  const long news = CountAllocations(body);
-  return news + (g_mallocs.load() - mallocs_before);
-}
-
 TEST(KinematicsAllocationTest, CountersSeeEigenAndStdAllocations) {
   // The counters must be able to fail.
-  EXPECT_GE(CountHeapUse([] {
+  EXPECT_GE(CountAllocations([] {
               Eigen::VectorXd v = Eigen::VectorXd::Ones(100);
               asm volatile("" : : "r"(v.data()) : "memory");
             }),
             1);
-  EXPECT_GE(CountHeapUse([] {
+  EXPECT_GE(CountAllocations([] {
               std::string s(100, 'x');
               asm volatile("" : : "r"(s.data()) : "memory");
             }),
@@ -66,7 +46,7 @@ TEST(KinematicsAllocationTest, ForwardKinematicsPoseAndJacobianDoNotAllocate) {
     Eigen::MatrixXd J(6, nq);
     const LinkIndex last{model.num_links() - 1};
     double checksum = 0.0;
-    const long allocations = CountHeapUse([&] {
+    const long allocations = CountAllocations([&] {
       for (int f = 0; f < kFrames; ++f) {
         q.setConstant(1e-3 * f);
         ForwardKinematics(model, data, q);

@@ -1,11 +1,14 @@
-// Proves that a frame step performs no heap allocation: this executable links the counting operator new of
-// tests/support, and every test counts the allocations of steady-state frames after a warm-up frame.
+// Proves that a frame step performs no heap allocation: this executable links the allocation counter of
+// tests/support (operator new and malloc), and every test counts the allocations of frames after a warm-up frame.
 
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "retarget/graph/graph.h"
+#include "retarget/nodes/joint_state_retargeter.h"
+#include "retarget/nodes/joint_state_source.h"
+#include "retarget/nodes/rate_limiters.h"
 #include "retarget/nodes/so101_joint_pipeline.h"
 #include "tests/support/counting_allocator.h"
 
@@ -66,6 +69,48 @@ TEST(AllocationTest, ApplyingATunedParameterDoesNotAllocate) {
     FillSo101Frame(graph.leaf_input(device).mutable_joint_state(0), 0.0);
     EXPECT_EQ(CountAllocations([&] { graph.Compute({}); }), 0) << "frame " << f;
   }
+}
+
+// ee_pose mode (URDF forward kinematics, clutch) behind both rate limiters, through engage, pause, re-engage,
+// dropped frames and resets.
+TEST(AllocationTest, EePosePipelineWithRateLimitersDoesNotAllocate) {
+  const std::vector<std::string>& joints = So101JointNames();
+  GraphBuilder builder;
+  NodeHandle source = builder.Add<JointStateSource>("leader", JointStateSourceConfig{"so101_leader", joints});
+  JointStateRetargeterConfig config{.device_joints = joints};
+  config.urdf_path = std::string(TB_SOURCE_DIR) + "/scenes/so101_leader.urdf";
+  config.ee_link = "gripper_frame_link";
+  config.gripper_open = 1.0;
+  config.gripper_close = 0.0;
+  config.clutch = true;
+  NodeHandle ee = builder.Add<JointStateRetargeter>("leader_ee", JointStateRetargeterMode::kEePose, config);
+  ee.Connect({{"joints", source.Output("joints")}});
+  RateLimiterConfig limits;
+  limits.reject_linear_velocity = 2.0;
+  limits.reject_joint_velocity = 15.0;
+  NodeHandle harness = builder.Add<EePoseRateLimiter>("harness", limits);
+  harness.Connect({{"ee_pose", ee.Output("ee_pose")}});
+  NodeHandle joint_harness = builder.Add<JointRateLimiter>("joint_harness", joints, limits);
+  joint_harness.Connect({{"joint_targets", source.Output("joints")}});
+  Graph graph = std::move(builder).Build(OutputCombiner({{"ee_pose", harness.Output("ee_pose")},
+                                                         {"gripper", ee.Output("gripper_command")},
+                                                         {"joints", joint_harness.Output("joint_targets")}}));
+  const LeafInputId device = graph.FindLeafInput("leader", "deviceio_joint_state");
+  ComputeContext context{GraphTime{0, 0}, false, ExecutionState::kRunning};
+  FillSo101Frame(graph.leaf_input(device).mutable_joint_state(0), 0.0);
+  graph.Compute(context);
+
+  const long allocations = CountAllocations([&] {
+    for (int f = 0; f < kFrames; ++f) {
+      if (f % 7 != 3) FillSo101Frame(graph.leaf_input(device).mutable_joint_state(0), 0.001 * f);  // some drop
+      context.graph_time.sim_time_ns += 16'666'667;
+      context.graph_time.real_time_ns = context.graph_time.sim_time_ns;
+      context.execution_state = (f / 100) % 2 == 0 ? ExecutionState::kRunning : ExecutionState::kPaused;
+      context.reset = (f % 250 == 0);
+      graph.Compute(context);
+    }
+  });
+  EXPECT_EQ(allocations, 0);
 }
 
 }  // namespace

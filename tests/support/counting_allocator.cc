@@ -1,23 +1,33 @@
 #include "tests/support/counting_allocator.h"
 
 #include <atomic>
+#include <cstddef>
 #include <cstdlib>
 #include <new>
 
 namespace {
 std::atomic<long> g_allocations{0};
+}  // namespace
 
-void* CountedAllocate(std::size_t size) {
+// The real malloc, reached past the wrap; used by operator new so that one allocation counts once.
+extern "C" void* __real_malloc(std::size_t size);
+extern "C" void* __wrap_malloc(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  return __real_malloc(size);
+}
+
+long tb::testing::AllocationCount() { return g_allocations.load(std::memory_order_relaxed); }
+
+namespace {
+void* CountedNew(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = __real_malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
 }  // namespace
 
-long tb::testing::AllocationCount() { return g_allocations.load(std::memory_order_relaxed); }
-
-void* operator new(std::size_t size) { return CountedAllocate(size); }
-void* operator new[](std::size_t size) { return CountedAllocate(size); }
+void* operator new(std::size_t size) { return CountedNew(size); }
+void* operator new[](std::size_t size) { return CountedNew(size); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }

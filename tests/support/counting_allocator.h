@@ -1,12 +1,15 @@
 #pragma once
 
-// Counts heap allocations made through operator new. Linking tests/support/counting_allocator.cc into an
-// executable replaces the global operator new and delete (malloc and free underneath), so tests and benchmarks can
-// prove that a per-frame path does not allocate.
+// Counts heap allocations, so tests and benchmarks can prove that a per-frame path does not allocate.
+//
+// Link the `tb_allocation_counter` target (tests/CMakeLists.txt). It replaces the global operator new and wraps
+// malloc (-Wl,--wrap=malloc), because there are two ways to the heap: std containers go through operator new, while
+// Eigen allocates dynamic matrices with std::malloc directly. The wrap covers every malloc call in the statically
+// linked objects -- our libraries, where Eigen's allocation code is inlined.
 
 namespace tb::testing {
 
-/// Allocations made through operator new since the program started (all threads).
+/// Allocations through operator new or malloc since the program started (all threads).
 long AllocationCount();
 
 /// The number of allocations `body` makes.
