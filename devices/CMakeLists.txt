@@ -1,2 +1,8 @@
-# devices/ -- the leader-device layer (SO-101 serial driver, emulated bus, MCAP record/replay) arrives with its own
-# issue. It will depend on tb::core only (the JointStateFrame in retarget/core/joint_state.h), never on the graph.
+# tb::devices -- the leader-device layer. It depends on tb::core only (JointStateFrame), never on the graph or
+# MuJoCo (scripts/check_layering.sh enforces it).
+add_library(tb_devices
+  leader_device.cc
+)
+add_library(tb::devices ALIAS tb_devices)
+target_link_libraries(tb_devices PUBLIC tb::core)
+tb_configure_target(tb_devices)
