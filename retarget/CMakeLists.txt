@@ -18,7 +18,7 @@ add_library(tb_retarget
   nodes/joint_state_retargeter.cc
   nodes/joint_state_source.cc
   nodes/rate_limiters.cc
-  nodes/so101_joint_pipeline.cc
+  nodes/so101_pipelines.cc
   nodes/tensor_reorderer.cc
   nodes/value_input.cc
 )

@@ -19,7 +19,7 @@
 #include "retarget/kinematics/forward_kinematics.h"
 #include "retarget/kinematics/model.h"
 #include "tests/kinematics/mujoco_urdf.h"
-#include "tests/support/counting_allocator.h"
+#include "tests/bench/bench_support.h"
 
 namespace tb::kin {
 namespace {
@@ -31,19 +31,7 @@ constexpr double kSpan = 0.1;  // q wraps back after moving this far
 
 std::string So101Path() { return std::string(TB_SOURCE_DIR) + "/tests/data/so101_new_calib.urdf"; }
 
-// Reports operator-new allocations per iteration of the timed loop.
-class AllocationCounter {
- public:
-  explicit AllocationCounter(benchmark::State& state) : state_(state), start_(tb::testing::AllocationCount()) {}
-  ~AllocationCounter() {
-    state_.counters["allocs_per_iter"] = benchmark::Counter(
-        static_cast<double>(tb::testing::AllocationCount() - start_), benchmark::Counter::kAvgIterations);
-  }
-
- private:
-  benchmark::State& state_;
-  long start_;
-};
+using tb::testing::AllocationCounter;
 
 double NextPhase(double phase) { return phase + kStep > kSpan ? 0.0 : phase + kStep; }
 

@@ -15,48 +15,24 @@
 #include <benchmark/benchmark.h>
 
 #include "retarget/graph/graph.h"
-#include "retarget/nodes/joint_state_retargeter.h"
-#include "retarget/nodes/joint_state_source.h"
-#include "retarget/nodes/so101_joint_pipeline.h"
-#include "retarget/nodes/tensor_reorderer.h"
+#include "retarget/nodes/so101_pipelines.h"
 #include "retarget/pipeline/pipeline_file.h"
-#include "tests/support/counting_allocator.h"
+#include "tests/bench/bench_support.h"
+#include "tests/support/so101_frames.h"
 
 namespace tb::retarget {
 namespace {
 
-// Reports allocations per iteration of the timed loop.
-class AllocationCounter {
- public:
-  explicit AllocationCounter(benchmark::State& state) : state_(state), start_(tb::testing::AllocationCount()) {}
-  ~AllocationCounter() {
-    state_.counters["allocs_per_iter"] = benchmark::Counter(
-        static_cast<double>(tb::testing::AllocationCount() - start_), benchmark::Counter::kAvgIterations);
-  }
+using tb::testing::AllocationCounter;
+using tb::testing::FillSo101Frame;
 
- private:
-  benchmark::State& state_;
-  long start_;
-};
-
-// The leader frame a device would deliver: six named joints, positions moving every frame.
-void FillFrame(JointStateFrame& frame, double phase) {
-  const std::vector<std::string>& names = So101JointNames();
-  frame.device_id = "so101_leader";
-  frame.joints.resize(names.size());
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    frame.joints[i].name = names[i];
-    frame.joints[i].position = phase + 0.1 * static_cast<double>(i);
-  }
-}
-
-// One frame of the SO-101 joint pipeline: write the device frame, compute, read the action.
-void BM_So101JointPipelineStep(benchmark::State& state) {
-  Graph graph = BuildSo101JointPipeline();
+// One timed frame of a pipeline whose leaf is "leader"/"deviceio_joint_state": move the joints, compute, read the
+// action. The frame is filled once before timing; the loop only changes positions, as a device driver does.
+void RunPipelineSteps(benchmark::State& state, Graph graph) {
   const LeafInputId device = graph.FindLeafInput("leader", "deviceio_joint_state");
   const GraphOutputId action = graph.FindOutput("action");
   ComputeContext context{GraphTime{0, 0}, false, ExecutionState::kRunning};
-  FillFrame(graph.leaf_input(device).mutable_joint_state(0), 0.0);
+  FillSo101Frame(graph.leaf_input(device).mutable_joint_state(0), 0.0);
   graph.Compute(context);  // warm-up
   double phase = 0.0;
   AllocationCounter allocations(state);
@@ -66,53 +42,18 @@ void BM_So101JointPipelineStep(benchmark::State& state) {
     for (std::size_t i = 0; i < frame.joints.size(); ++i) frame.joints[i].position = phase + 0.1 * double(i);
     context.graph_time.sim_time_ns += 11'111'111;
     graph.Compute(context);
-    benchmark::DoNotOptimize(graph.output(action).array<float>(0)[5]);
+    benchmark::DoNotOptimize(graph.output(action).array<float>(0).back());
   }
 }
+
+// One frame of the SO-101 joint pipeline: write the device frame, compute, read the action.
+void BM_So101JointPipelineStep(benchmark::State& state) { RunPipelineSteps(state, BuildSo101JointPipeline()); }
 BENCHMARK(BM_So101JointPipelineStep);
 
-// The SO-101 ee_pose pipeline (upstream's test_ee_pipeline_action_width shape): JointStateSource -> JointStateRetargeter
-// (ee_pose: URDF FK of gripper_frame_link, gripper normalisation) -> TensorReorderer (8-D action).
-Graph BuildSo101EePosePipeline() {
-  const std::vector<std::string>& joints = So101JointNames();
-  const std::vector<std::string> ee = {"pos_x", "pos_y", "pos_z", "quat_x", "quat_y", "quat_z", "quat_w"};
-  std::vector<std::string> order = ee;
-  order.push_back("gripper_value");
-  GraphBuilder builder;
-  NodeHandle source = builder.Add<JointStateSource>("leader", JointStateSourceConfig{"so101_leader", joints});
-  JointStateRetargeterConfig config{.device_joints = joints};
-  config.urdf_path = std::string(TB_SOURCE_DIR) + "/scenes/so101_leader.urdf";
-  config.ee_link = "gripper_frame_link";
-  config.gripper_open = 1.0;
-  config.gripper_close = 0.0;
-  NodeHandle retargeter = builder.Add<JointStateRetargeter>("leader_ee", JointStateRetargeterMode::kEePose, config);
-  retargeter.Connect({{"joints", source.Output("joints")}});
-  NodeHandle reorderer = builder.Add<TensorReorderer>(
-      "action_reorderer",
-      TensorReordererConfig{.inputs = {{"ee_pose", ee, TensorReordererInputType::kArray},
-                                       {"gripper_command", {"gripper_value"}, TensorReordererInputType::kScalar}},
-                            .output_order = order});
-  reorderer.Connect({{"ee_pose", retargeter.Output("ee_pose")}, {"gripper_command", retargeter.Output("gripper_command")}});
-  return std::move(builder).Build(OutputCombiner({{"action", reorderer.Output("output")}}));
-}
-
+// The SO-101 ee_pose pipeline (upstream's test_ee_pipeline_action_width shape): forward kinematics of
+// gripper_frame_link and the gripper, flattened into an 8-D action.
 void BM_So101EePosePipelineStep(benchmark::State& state) {
-  Graph graph = BuildSo101EePosePipeline();
-  const LeafInputId device = graph.FindLeafInput("leader", "deviceio_joint_state");
-  const GraphOutputId action = graph.FindOutput("action");
-  ComputeContext context{GraphTime{0, 0}, false, ExecutionState::kRunning};
-  FillFrame(graph.leaf_input(device).mutable_joint_state(0), 0.0);
-  graph.Compute(context);
-  double phase = 0.0;
-  AllocationCounter allocations(state);
-  for (auto _ : state) {
-    phase += 1e-3;
-    JointStateFrame& frame = graph.leaf_input(device).mutable_joint_state(0);
-    for (std::size_t i = 0; i < frame.joints.size(); ++i) frame.joints[i].position = phase + 0.1 * double(i);
-    context.graph_time.sim_time_ns += 11'111'111;
-    graph.Compute(context);
-    benchmark::DoNotOptimize(graph.output(action).array<float>(0)[7]);
-  }
+  RunPipelineSteps(state, BuildSo101EePosePipeline(std::string(TB_SOURCE_DIR) + "/scenes/so101_leader.urdf"));
 }
 BENCHMARK(BM_So101EePosePipelineStep);
 
@@ -120,7 +61,7 @@ BENCHMARK(BM_So101EePosePipelineStep);
 void BM_BaselineDictStep(benchmark::State& state) {
   const std::vector<std::string>& names = So101JointNames();
   JointStateFrame frame;
-  FillFrame(frame, 0.0);
+  FillSo101Frame(frame, 0.0);
   const std::map<std::string, double> scale, offset, sign;  // identity mirror: every lookup misses, as upstream's
   double phase = 0.0;
   AllocationCounter allocations(state);

@@ -9,25 +9,17 @@
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/joint_state_source.h"
 #include "retarget/nodes/rate_limiters.h"
-#include "retarget/nodes/so101_joint_pipeline.h"
+#include "retarget/nodes/so101_pipelines.h"
 #include "tests/support/counting_allocator.h"
+#include "tests/support/so101_frames.h"
 
 namespace tb::retarget {
 namespace {
 
 using tb::testing::CountAllocations;
+using tb::testing::FillSo101Frame;
 
 constexpr int kFrames = 1000;
-
-void FillSo101Frame(JointStateFrame& frame, double phase) {
-  const std::vector<std::string>& names = So101JointNames();
-  frame.device_id = "so101_leader";
-  frame.joints.resize(names.size());
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    frame.joints[i].name = names[i];
-    frame.joints[i].position = phase + 0.1 * static_cast<double>(i);
-  }
-}
 
 TEST(AllocationTest, CounterSeesAllocations) {
   // The counter must be able to fail: a deliberate allocation is seen.

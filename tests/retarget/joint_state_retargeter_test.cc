@@ -9,7 +9,7 @@
 #include "retarget/core/error.h"
 #include "retarget/graph/graph.h"
 #include "retarget/nodes/joint_state_source.h"
-#include "retarget/nodes/so101_joint_pipeline.h"
+#include "retarget/nodes/so101_pipelines.h"
 #include "retarget/nodes/tensor_reorderer.h"
 #include "tests/retarget/joint_state_test_util.h"
 
