@@ -2,6 +2,7 @@
 # MuJoCo (scripts/check_layering.sh enforces it).
 add_library(tb_devices
   leader_device.cc
+  profile_leader.cc
 )
 add_library(tb::devices ALIAS tb_devices)
 target_link_libraries(tb_devices PUBLIC tb::core)

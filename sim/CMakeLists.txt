@@ -1,4 +1,5 @@
 # sim/ holds the MuJoCo follower (issue 4) and the command-line front end, the only place that catches exceptions.
+add_subdirectory(loop)
 
 add_executable(teleopbench
   cli/main.cc

@@ -47,3 +47,4 @@ set_tests_properties(cli_smoke PROPERTIES LABELS cli)
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(kinematics)
+add_subdirectory(loop)

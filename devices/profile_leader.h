@@ -1,0 +1,66 @@
+#pragma once
+
+// ProfileLeader: a synthetic SO-101 leader that follows a test profile, so the closed loop can be driven without a
+// device or a recording (issue 4). Sampled at its own rate on the loop's clock, like a real device.
+//
+// Profiles, for joint i of the first five (the arm) and the gripper (the sixth joint), t in seconds:
+//   upstream  Isaac Teleop's synthetic leader, frame counter f = floor(t * rate):
+//             arm: 0.6 sin(2 pi f / 90 + 0.5 i); gripper: 0.5 (1 + sin(2 pi f / 90))
+//   step      every joint steps from 0 to `amplitude` at t = `step_time_s` (gripper: to 1)
+//   chirp     arm: amplitude * sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T))), a linear sweep f0 -> f1 Hz over T s;
+//             gripper: 0.5 (1 + the same)
+//   sweep     one joint at a time, for T / 6 s each: amplitude * sin(2 pi t' / (T / 6)) on that joint, the others 0
+// `amplitude` (rad) defaults to 0.6, as upstream's.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "devices/leader_device.h"
+
+namespace tb::devices {
+
+enum class LeaderProfile : std::uint8_t { kUpstream, kStep, kChirp, kSweep };
+
+/// Parses "upstream", "step", "chirp" or "sweep". @throws std::exception listing them otherwise.
+LeaderProfile ParseLeaderProfile(std::string_view name);
+std::string_view LeaderProfileName(LeaderProfile profile);
+
+struct ProfileLeaderConfig {
+  LeaderProfile profile = LeaderProfile::kUpstream;
+  double rate_hz = 90.0;         ///< samples per second (upstream's synthetic leader runs at about 90 Hz)
+  double amplitude = 0.6;        ///< rad
+  double step_time_s = 0.5;      ///< step: when the step happens
+  double chirp_start_hz = 0.1;   ///< chirp: f0
+  double chirp_end_hz = 2.0;     ///< chirp: f1
+  double duration_s = 12.0;      ///< chirp and sweep: T; after it the profile holds its last value
+  std::vector<std::string> joint_names = {"shoulder_pan", "shoulder_lift", "elbow_flex",
+                                          "wrist_flex",   "wrist_roll",    "gripper"};
+  std::string device_id = "so101_leader";
+};
+
+/// The profile's value for joint `index` at time `t_s` (rad; the last joint is the gripper, in [0, 1] for
+/// upstream and chirp). A free function so tests and scoring can compute the reference exactly.
+double ProfileValue(const ProfileLeaderConfig& config, std::size_t index, double t_s);
+
+class ProfileLeader final : public LeaderDevice {
+ public:
+  /// @throws std::exception if the rate or a duration is not positive and finite.
+  explicit ProfileLeader(ProfileLeaderConfig config);
+
+  const std::string& device_id() const override { return config_.device_id; }
+  void Open() override;
+  void Activate() override;
+  /// A new sample when a sample time has passed since the last one (kOk), else kNoData.
+  ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame) override;
+  void Deactivate() override;
+  void Close() override;
+
+ private:
+  ProfileLeaderConfig config_;
+  std::int64_t period_ns_;
+  std::int64_t next_sample_ns_ = 0;
+};
+
+}  // namespace tb::devices
