@@ -7,3 +7,7 @@ add_library(tb_devices
 add_library(tb::devices ALIAS tb_devices)
 target_link_libraries(tb_devices PUBLIC tb::core)
 tb_configure_target(tb_devices)
+
+add_subdirectory(mcap)
+add_subdirectory(replay)
+add_subdirectory(feetech)

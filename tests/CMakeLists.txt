@@ -48,3 +48,11 @@ add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering
 
 add_subdirectory(kinematics)
 add_subdirectory(loop)
+add_subdirectory(devices)
+# libFuzzer targets need clang; scripts/fuzz.sh makes a clang build directory for them.
+if(CMAKE_CXX_COMPILER_ID MATCHES Clang)
+  add_subdirectory(fuzz)
+endif()
+add_subdirectory(sim)
+add_subdirectory(scoring)
+add_subdirectory(devices_mcap)

@@ -176,7 +176,8 @@ Graph GraphBuilder::Build(const OutputCombiner& outputs) && {
     if (node.parameter_state() != nullptr) graph.parameter_states_.push_back(node.parameter_state());
   }
   for (const auto& [name, selector] : outputs.outputs()) {
-    graph.outputs_.push_back(Graph::NamedOutput{name, output_buffers.at({selector.node, selector.output})});
+    graph.outputs_.push_back(Graph::NamedOutput{name, output_buffers.at({selector.node, selector.output}),
+                                                nodes_[selector.node].node.get(), selector.output});
   }
   for (std::size_t index : order) graph.nodes_.push_back(std::move(nodes_[index].node));
   nodes_.clear();

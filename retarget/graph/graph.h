@@ -163,6 +163,10 @@ class Graph {
   /// The value of a graph output after the last Compute.
   const GroupBuffer& output(GraphOutputId id) const { return *outputs_[id.index].buffer; }
   const GroupBuffer& output(std::string_view name) const { return output(FindOutput(name)); }
+  /// The node whose output a graph output is, and that output's index among the node's outputs (for example to
+  /// read the element labels of the TensorReorderer that produces the action).
+  const Node& output_node(GraphOutputId id) const { return *outputs_[id.index].node; }
+  std::size_t output_port(GraphOutputId id) const { return outputs_[id.index].port; }
 
   std::size_t num_nodes() const { return nodes_.size(); }
   /// The nodes in the order they compute.
@@ -184,6 +188,8 @@ class Graph {
   struct NamedOutput {
     std::string name;
     const GroupBuffer* buffer;
+    const Node* node;
+    std::size_t port;
   };
   struct RequiredLeafInput {
     std::size_t leaf_index;

@@ -8,7 +8,10 @@
 #include <string>
 
 #include "retarget/core/error.h"
+#include "sim/cli/device_commands.h"
+#include "sim/cli/recording_commands.h"
 #include "sim/cli/retarget_command.h"
+#include "sim/cli/run_command.h"
 
 namespace {
 
@@ -28,6 +31,9 @@ int main(int argc, char** argv) {
   app.failure_message(FailureMessage);
   // One file per subcommand; each adds itself here.
   tb::cli::AddRetargetCommand(app);
+  tb::cli::AddRunCommand(app);
+  tb::cli::AddDeviceCommands(app);
+  tb::cli::AddRecordingCommands(app);
 
   try {
     // Subcommand callbacks run inside parse(), so a command's exceptions arrive here too.

@@ -1,7 +1,12 @@
-# tb::loop -- the closed loop's pieces that need no MuJoCo: fault and latency injection.
+# tb::loop -- the closed loop: fault and latency links (no MuJoCo) and the loop that wires a leader device, the
+# retargeting graph, the MuJoCo follower and the scoring recorder together.
 add_library(tb_loop
+  closed_loop.cc
   faults.cc
+  run_report.cc
 )
 add_library(tb::loop ALIAS tb_loop)
-target_link_libraries(tb_loop PUBLIC tb::core)
+target_link_libraries(tb_loop PUBLIC tb::core tb::devices tb::retarget tb::sim tb::scoring
+                              PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(tb_loop PRIVATE TB_VERSION="${PROJECT_VERSION}")
 tb_configure_target(tb_loop)

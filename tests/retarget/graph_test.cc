@@ -42,6 +42,8 @@ TEST(GraphTest, SourceIntoDoubleAndTriple) {
   RunFrame(graph);
   EXPECT_NEAR(Value(graph, "doubled"), 20.0, kExact);
   EXPECT_NEAR(Value(graph, "tripled"), 60.0, kExact);
+  EXPECT_EQ(graph.output_node(graph.FindOutput("tripled")).name(), "triple");
+  EXPECT_EQ(graph.output_port(graph.FindOutput("tripled")), 0u);
 }
 
 TEST(GraphTest, ConnectRejectsMissingExtraAndMistypedInputs) {

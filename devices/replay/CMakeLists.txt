@@ -1,0 +1,10 @@
+# tb::replay -- joint traces (CSV import/export, MCAP import), the trace replay device and the synthetic leader.
+add_library(tb_replay
+  csv_trace.cc
+  joint_trace.cc
+  synthetic_leader.cc
+  trace_replay.cc
+)
+add_library(tb::replay ALIAS tb_replay)
+target_link_libraries(tb_replay PUBLIC tb::devices tb::mcap)
+tb_configure_target(tb_replay)

@@ -1,0 +1,132 @@
+#include "devices/replay/csv_trace.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string_view>
+#include <vector>
+
+#include "retarget/core/error.h"
+
+namespace tb::devices {
+namespace {
+
+std::vector<std::string_view> SplitCommas(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (comma == std::string_view::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+std::string_view Trim(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) text.remove_suffix(1);
+  return text;
+}
+
+}  // namespace
+
+JointTrace LoadCsvTrace(const std::string& path, const CsvTraceOptions& options) {
+  std::ifstream in(path);
+  TB_THROW_UNLESS(in.good(), "LoadCsvTrace(): cannot open '", path, "'");
+  std::string line;
+  TB_THROW_UNLESS(static_cast<bool>(std::getline(in, line)), "LoadCsvTrace(): '", path, "' is empty");
+  std::vector<std::string> names;
+  for (const std::string_view field : SplitCommas(line)) names.emplace_back(Trim(field));
+  TB_THROW_UNLESS(names.size() >= 2 && names[0] == options.time_column, "LoadCsvTrace(): '", path,
+                  "' line 1: the header must be '", options.time_column, ",<joint>,...', got '", Trim(line), "'");
+  for (std::size_t i = 1; i < names.size(); ++i) {
+    TB_THROW_UNLESS(!names[i].empty(), "LoadCsvTrace(): '", path, "' line 1: column ", i + 1, " has no name");
+    for (std::size_t j = 1; j < i; ++j) {
+      TB_THROW_UNLESS(names[i] != names[j], "LoadCsvTrace(): '", path, "' line 1: joint '", names[i],
+                      "' appears twice");
+    }
+  }
+  JointTrace trace;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (Trim(line).empty()) continue;
+    const std::vector<std::string_view> fields = SplitCommas(line);
+    TB_THROW_UNLESS(fields.size() == names.size(), "LoadCsvTrace(): '", path, "' line ", line_number,
+                    ": expected ", names.size(), " fields, got ", fields.size());
+    JointStateFrame frame;
+    frame.device_id = options.device_id;
+    frame.joints.resize(names.size() - 1);
+    double t_s = 0.0;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const std::string_view text = Trim(fields[i]);
+      double value = 0.0;
+      const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+      TB_THROW_UNLESS(error == std::errc() && end == text.data() + text.size() && !text.empty(),
+                      "LoadCsvTrace(): '", path, "' line ", line_number, ": column '", names[i],
+                      "' is not a number: '", text, "'");
+      TB_THROW_UNLESS(std::isfinite(value), "LoadCsvTrace(): '", path, "' line ", line_number, ": column '",
+                      names[i], "' is not finite");
+      if (i == 0) {
+        t_s = value;
+        continue;
+      }
+      JointSample& joint = frame.joints[i - 1];
+      joint.name = names[i];
+      joint.position = names[i] == options.gripper_joint ? value * options.gripper_scale : value;
+    }
+    TB_THROW_UNLESS(t_s >= 0.0 && t_s < 9.2e9, "LoadCsvTrace(): '", path, "' line ", line_number, ": time ", t_s,
+                    " s is out of range");
+    frame.sample_time_ns = static_cast<std::int64_t>(std::llround(t_s * 1e9));
+    frame.arrival_time_ns = frame.sample_time_ns;
+    TB_THROW_UNLESS(trace.frames.empty() || frame.sample_time_ns > trace.frames.back().sample_time_ns,
+                    "LoadCsvTrace(): '", path, "' line ", line_number, ": time ", t_s,
+                    " s does not increase");
+    trace.frames.push_back(std::move(frame));
+  }
+  TB_THROW_UNLESS(!trace.frames.empty(), "LoadCsvTrace(): '", path, "' has a header but no samples");
+  return trace;
+}
+
+void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTraceOptions& options) {
+  TB_THROW_UNLESS(!trace.frames.empty(), "SaveCsvTrace(): '", path, "': the trace is empty");
+  const JointStateFrame& first = trace.frames.front();
+  std::string text = options.time_column;
+  for (const JointSample& joint : first.joints) text += "," + joint.name;
+  text += "\n";
+  char number[64];
+  for (const JointStateFrame& frame : trace.frames) {
+    TB_THROW_UNLESS(frame.joints.size() == first.joints.size(), "SaveCsvTrace(): '", path, "': frame at ",
+                    frame.sample_time_ns, " ns has ", frame.joints.size(), " joints, the first has ",
+                    first.joints.size());
+    const double t_s = static_cast<double>(frame.sample_time_ns - first.sample_time_ns) * 1e-9;
+    std::snprintf(number, sizeof(number), "%.*f", options.decimals, t_s);
+    text += number;
+    for (std::size_t i = 0; i < frame.joints.size(); ++i) {
+      const JointSample& joint = frame.joints[i];
+      TB_THROW_UNLESS(joint.name == first.joints[i].name, "SaveCsvTrace(): '", path, "': frame at ",
+                      frame.sample_time_ns, " ns has joint '", joint.name, "' where the first has '",
+                      first.joints[i].name, "'");
+      const double value =
+          joint.name == options.gripper_joint ? joint.position * options.gripper_scale : joint.position;
+      std::snprintf(number, sizeof(number), ",%.*f", options.decimals, value);
+      text += number;
+    }
+    text += "\n";
+  }
+  const std::string temporary = internal::TemporaryPathFor(path);
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    TB_THROW_UNLESS(out.good(), "SaveCsvTrace(): cannot create '", temporary, "'");
+    out << text;
+    out.close();
+    if (!out) {
+      std::remove(temporary.c_str());
+      TB_THROW("SaveCsvTrace(): cannot write '", temporary, "'");
+    }
+  }
+  internal::CommitTemporary(temporary, path);
+}
+
+}  // namespace tb::devices

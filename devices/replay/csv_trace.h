@@ -1,0 +1,32 @@
+#pragma once
+
+// CSV joint traces (the recordings/ format): a header `t_s,<joint>,<joint>,...` and one row per sample, the time in
+// seconds from the first sample, each joint's position in the trace's units. Import rejects a malformed header,
+// ragged rows, non-numeric or non-finite values and times that do not strictly increase, naming file and line.
+
+#include <string>
+
+#include "devices/replay/joint_trace.h"
+
+namespace tb::devices {
+
+struct CsvTraceOptions {
+  std::string device_id = "so101_leader";  ///< written into every imported frame
+  std::string time_column = "t_s";
+  /// Multiplies the column named `gripper_joint` on import (and on export). The recordings/ CSVs hold the gripper
+  /// in LeRobot percent; 0.01 gives the open fraction used by the frames files.
+  double gripper_scale = 1.0;
+  std::string gripper_joint = "gripper";
+  int decimals = 6;  ///< export: digits after the point for times and positions
+};
+
+/// Reads a CSV trace; t_ns = round(t_s · 1e9), sample_time_ns = arrival_time_ns = t_ns, every joint valid.
+/// @throws std::exception naming the file and line on any format error.
+JointTrace LoadCsvTrace(const std::string& path, const CsvTraceOptions& options = {});
+
+/// Writes `trace` as CSV (times relative to the first frame), atomically (temporary file + rename). The joint
+/// columns are the first frame's joint names; every frame must have the same joints.
+/// @throws std::exception naming the file on failure.
+void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTraceOptions& options = {});
+
+}  // namespace tb::devices

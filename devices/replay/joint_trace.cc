@@ -1,0 +1,117 @@
+#include "devices/replay/joint_trace.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string_view>
+
+#include "devices/mcap/joint_state_codec.h"
+#include "devices/mcap/joint_state_recorder.h"
+#include "devices/mcap/mcap_reader.h"
+#include "devices/replay/csv_trace.h"
+#include "retarget/core/error.h"
+
+namespace tb::devices {
+namespace {
+
+bool EndsWith(std::string_view text, std::string_view suffix) {
+  return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
+}
+
+const mcap::McapChannel& ChooseChannel(const mcap::McapReader& reader, const std::string& path,
+                                       const McapTraceOptions& options) {
+  std::vector<std::string> topics;
+  for (const auto& channel : reader.channels()) topics.push_back(channel.topic);
+  if (!options.topic.empty()) {
+    const mcap::McapChannel* channel = reader.FindChannel(options.topic);
+    TB_THROW_UNLESS(channel != nullptr, "LoadMcapTrace(): '", path, "' has no topic '", options.topic,
+                    "'; topics: ", FormatNameList(topics));
+    return *channel;
+  }
+  for (const std::string_view suffix : {mcap::kJointStateTopicSuffix, mcap::kJointStateTrackedTopicSuffix}) {
+    const mcap::McapChannel* found = nullptr;
+    int count = 0;
+    for (const auto& channel : reader.channels()) {
+      if (EndsWith(channel.topic, suffix)) {
+        found = &channel;
+        ++count;
+      }
+    }
+    TB_THROW_UNLESS(count <= 1, "LoadMcapTrace(): '", path, "' has several '*", suffix,
+                    "' topics; choose one of ", FormatNameList(topics));
+    if (found != nullptr) return *found;
+  }
+  TB_THROW("LoadMcapTrace(): '", path, "' has no '*/joint_state' topic; topics: ", FormatNameList(topics));
+}
+
+}  // namespace
+
+JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& options) {
+  const mcap::McapReader reader = mcap::McapReader::Open(path);
+  const mcap::McapChannel& channel = ChooseChannel(reader, path, options);
+  const mcap::McapSchema* schema = reader.FindSchema(channel.schema_id);
+  TB_THROW_UNLESS(channel.message_encoding == mcap::kFlatbufferEncoding && schema != nullptr &&
+                      schema->name == mcap::kJointStateSchemaName,
+                  "LoadMcapTrace(): '", path, "' topic '", channel.topic, "' is not ", mcap::kJointStateSchemaName,
+                  " in flatbuffer encoding");
+  JointTrace trace;
+  for (const mcap::McapMessage& message : reader.messages()) {
+    if (message.channel_id != channel.id) continue;
+    JointStateFrame frame;
+    try {
+      if (!mcap::DecodeJointStateRecord(message.data, frame)) continue;  // device inactive: no sample
+    } catch (const tb::Error& e) {  // rethrown with the file and the message's time
+      TB_THROW("LoadMcapTrace(): '", path, "' topic '", channel.topic, "' message at log time ", message.log_time,
+               ": ", e.what());
+    }
+    TB_THROW_UNLESS(trace.frames.empty() || frame.sample_time_ns > trace.frames.back().sample_time_ns,
+                    "LoadMcapTrace(): '", path, "' topic '", channel.topic, "': sample times do not increase at ",
+                    frame.sample_time_ns, " ns");
+    trace.frames.push_back(std::move(frame));
+  }
+  return trace;
+}
+
+namespace internal {
+
+std::string TemporaryPathFor(const std::string& path) {
+  const std::filesystem::path target(path);
+  const std::string name = "." + target.filename().string() + ".tmp." + std::to_string(::getpid());
+  return (target.parent_path() / name).string();
+}
+
+void CommitTemporary(const std::string& temporary, const std::string& path) {
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    std::remove(temporary.c_str());
+    TB_THROW("cannot rename '", temporary, "' to '", path, "': ", std::strerror(error));
+  }
+}
+
+}  // namespace internal
+
+void SaveMcapTrace(const JointTrace& trace, const std::string& path, const McapTraceWriteOptions& options) {
+  const std::string temporary = internal::TemporaryPathFor(path);
+  try {
+    mcap::JointStateRecorderOptions recorder_options;
+    recorder_options.source = options.source;
+    recorder_options.writer.compression = options.compression;
+    mcap::JointStateRecorder recorder(temporary, recorder_options);
+    for (const JointStateFrame& frame : trace.frames) recorder.Write(frame);
+    recorder.Close();
+  } catch (...) {  // remove the partial output, then let the error go on to the caller
+    std::remove(temporary.c_str());
+    throw;
+  }
+  internal::CommitTemporary(temporary, path);
+}
+
+JointTrace LoadTrace(const std::string& path) {
+  if (EndsWith(path, ".mcap")) return LoadMcapTrace(path);
+  return LoadCsvTrace(path);
+}
+
+}  // namespace tb::devices

@@ -1,0 +1,48 @@
+#pragma once
+
+// A joint trace: a sequence of timestamped joint-state frames, loaded from a recording (MCAP or CSV) and
+// replayed by TraceReplay, or converted between the two formats.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "devices/mcap/mcap_format.h"
+#include "retarget/core/joint_state.h"
+
+namespace tb::devices {
+
+struct JointTrace {
+  std::vector<JointStateFrame> frames;  ///< sample times strictly increase
+};
+
+struct McapTraceOptions {
+  /// The topic to read. Empty: the only `*/joint_state` topic of the file, else the only `*/joint_state_tracked`
+  /// one (an error lists them if there are several).
+  std::string topic;
+};
+
+/// Loads the joint states of one topic of an MCAP file (recovering a truncated file up to its last chunk).
+/// @throws std::exception naming the file on a read error, a missing or ambiguous topic, or a bad message.
+JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& options = {});
+
+struct McapTraceWriteOptions {
+  std::string source = "leader";  ///< topics `<source>/joint_state` and `<source>/joint_state_tracked`
+  mcap::Compression compression = mcap::Compression::kNone;
+};
+
+/// Writes `trace` to `path` atomically: a temporary file next to it, renamed into place only on success.
+/// log_time = each frame's arrival_time_ns. @throws std::exception naming the file on failure.
+void SaveMcapTrace(const JointTrace& trace, const std::string& path, const McapTraceWriteOptions& options = {});
+
+/// Loads a trace from `path`, choosing the format by extension (.mcap, else CSV with default options).
+JointTrace LoadTrace(const std::string& path);
+
+namespace internal {
+/// Renames `temporary` onto `path`, or removes it and throws. Shared by the atomic writers.
+void CommitTemporary(const std::string& temporary, const std::string& path);
+/// A temporary name beside `path` (same directory, so the rename is atomic).
+std::string TemporaryPathFor(const std::string& path);
+}  // namespace internal
+
+}  // namespace tb::devices

@@ -1,0 +1,291 @@
+#include "sim/cli/recording_commands.h"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string_view>
+#include <thread>
+
+#include "devices/leader_device.h"
+#include "devices/mcap/joint_state_recorder.h"
+#include "devices/mcap/mcap_reader.h"
+#include "devices/replay/csv_trace.h"
+#include "devices/replay/synthetic_leader.h"
+#include "devices/replay/trace_replay.h"
+#include "retarget/core/error.h"
+#if TB_RECORD_WITH_FEETECH
+#include "devices/feetech/calibration.h"
+#include "devices/feetech/so101_leader.h"
+#endif
+
+namespace tb::cli {
+namespace {
+
+volatile std::sig_atomic_t g_stop_requested = 0;
+
+extern "C" void RequestStop(int /*signal*/) { g_stop_requested = 1; }
+
+bool EndsWith(std::string_view text, std::string_view suffix) {
+  return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
+}
+
+std::int64_t MonotonicNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::unique_ptr<devices::LeaderDevice> MakeDevice(const RecordOptions& options) {
+  const std::string& spec = options.device;
+  if (spec == "synthetic") return std::make_unique<devices::SyntheticLeader>();
+  const std::size_t colon = spec.find(':');
+  const std::string kind = spec.substr(0, colon);
+  const std::string argument = colon == std::string::npos ? std::string() : spec.substr(colon + 1);
+  if (kind == "csv" || kind == "mcap") {
+    TB_THROW_UNLESS(!argument.empty(), "record: --device ", kind, ":FILE needs a file");
+    devices::TraceReplayConfig config;
+    config.clock = devices::ReplayClock::kSimTime;  // the record loop's clock drives it (real or simulated)
+    return std::make_unique<devices::TraceReplay>(argument, config);
+  }
+  if (kind == "so101") {
+    TB_THROW_UNLESS(!argument.empty(), "record: --device so101:PORT needs a serial port");
+#if TB_RECORD_WITH_FEETECH
+    feetech::So101LeaderConfig config;
+    config.port = argument;
+    if (!options.calibration.empty()) config.calibration = feetech::LoadCalibrationFile(options.calibration);
+    return std::make_unique<feetech::So101Leader>(config);
+#else
+    TB_THROW("record: --device so101 is not available in this build (tb::feetech was not built)");
+#endif
+  }
+  if (kind == "emulated") {
+    TB_THROW("record: --device emulated is not available yet; run `teleopbench emulate so101 --link PATH` and "
+             "record with --device so101:PATH");
+  }
+  TB_THROW("record: unknown device '", spec, "'; valid: [synthetic, csv:FILE, mcap:FILE, so101:PORT, emulated]");
+}
+
+std::int64_t FaultCount(const devices::DeviceCounters& counters) {
+  return counters.partial_reads + counters.timeouts + counters.checksum_errors + counters.reconnects;
+}
+
+double Seconds(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
+}  // namespace
+
+void RunRecord(const RecordOptions& options) {
+  TB_THROW_UNLESS(!options.out.empty(), "record: --out is required");
+  TB_THROW_UNLESS(options.duration_s > 0.0, "record: --duration must be > 0, got ", options.duration_s);
+  TB_THROW_UNLESS(options.rate_hz > 0.0 && options.rate_hz <= 10000.0, "record: --rate must be in (0, 10000], got ",
+                  options.rate_hz);
+  std::unique_ptr<devices::LeaderDevice> device = MakeDevice(options);
+  device->Open();
+  device->Activate();
+
+  mcap::JointStateRecorderOptions recorder_options;
+  recorder_options.source = options.source;
+  recorder_options.writer.compression = options.compression;
+  // Streams chunks straight into the final file: if the process dies, everything up to the last chunk survives.
+  mcap::JointStateRecorder recorder(options.out, recorder_options);
+
+  g_stop_requested = 0;
+  const auto previous_int = std::signal(SIGINT, RequestStop);
+  const auto previous_term = std::signal(SIGTERM, RequestStop);
+
+  const auto duration_ns = static_cast<std::int64_t>(options.duration_s * 1e9);
+  const std::int64_t start_ns = options.sim_clock ? 0 : MonotonicNs();
+  std::int64_t last_report_ns = MonotonicNs();
+  std::int64_t last_flush_ns = last_report_ns;
+  std::int64_t frames_at_report = 0;
+  JointStateFrame frame;
+  bool end_of_stream = false;
+  for (std::int64_t tick = 0; g_stop_requested == 0; ++tick) {
+    // Rounded per tick, not accumulated, so a 90 Hz loop stays on the 90 Hz grid of the synthetic leader.
+    const std::int64_t due_ns = start_ns + std::llround(static_cast<double>(tick) * 1e9 / options.rate_hz);
+    if (due_ns - start_ns > duration_ns) break;
+    std::int64_t now_ns = due_ns;
+    if (!options.sim_clock) {
+      std::this_thread::sleep_until(std::chrono::steady_clock::time_point(std::chrono::nanoseconds(due_ns)));
+      now_ns = MonotonicNs();
+    }
+    const devices::ReadStatus status = device->Read(now_ns, frame);
+    if (status == devices::ReadStatus::kOk || status == devices::ReadStatus::kPartial) recorder.Write(frame);
+    if (status == devices::ReadStatus::kEndOfStream) {
+      end_of_stream = true;
+      break;
+    }
+    const std::int64_t wall_ns = MonotonicNs();
+    if (wall_ns - last_flush_ns >= 1'000'000'000) {  // bound what a crash can lose to about one second
+      recorder.writer().FlushChunk();
+      last_flush_ns = wall_ns;
+    }
+    if (wall_ns - last_report_ns >= 500'000'000) {
+      const auto frames = static_cast<std::int64_t>(recorder.frames_written());
+      const double rate = static_cast<double>(frames - frames_at_report) * 1e9 /
+                          static_cast<double>(wall_ns - last_report_ns);
+      std::fprintf(stderr, "\rrecord: %6.1f s  %7lld frames  %6.1f Hz  faults %lld   ",
+                   static_cast<double>(now_ns - start_ns) * 1e-9, static_cast<long long>(frames), rate,
+                   static_cast<long long>(FaultCount(device->counters())));
+      std::fflush(stderr);
+      last_report_ns = wall_ns;
+      frames_at_report = frames;
+    }
+  }
+  std::signal(SIGINT, previous_int);
+  std::signal(SIGTERM, previous_term);
+  device->Deactivate();
+  device->Close();
+  recorder.Close();
+  const devices::DeviceCounters& counters = device->counters();
+  std::fprintf(stderr, "\rrecord: wrote %llu frames to '%s'%s; reads %lld, ok %lld, partial %lld, faults %lld\n",
+               static_cast<unsigned long long>(recorder.frames_written()), options.out.c_str(),
+               end_of_stream ? " (end of trace)" : (g_stop_requested != 0 ? " (interrupted)" : ""),
+               static_cast<long long>(counters.reads), static_cast<long long>(counters.ok_reads),
+               static_cast<long long>(counters.partial_reads), static_cast<long long>(FaultCount(counters)));
+}
+
+void RunInspect(const std::string& path) {
+  const mcap::McapReader reader = mcap::McapReader::Open(path);
+  std::printf("file:     %s (%llu bytes)\n", path.c_str(), static_cast<unsigned long long>(reader.file_size()));
+  std::printf("header:   profile '%s', library '%s'\n", reader.profile().c_str(), reader.library().c_str());
+  if (reader.recovered()) {
+    std::printf("status:   RECOVERED (incomplete file): %s\n", reader.recovery_note().c_str());
+  } else {
+    std::printf("status:   complete, %s\n", reader.has_summary() ? "indexed (summary with statistics and chunk "
+                                                                    "indexes), CRCs ok"
+                                                                  : "no summary, CRCs ok");
+  }
+  std::map<std::string, std::uint64_t> compressions;
+  std::uint64_t compressed = 0;
+  std::uint64_t uncompressed = 0;
+  for (const auto& chunk : reader.chunks()) {
+    ++compressions[chunk.compression.empty() ? "none" : chunk.compression];
+    compressed += chunk.compressed_size;
+    uncompressed += chunk.uncompressed_size;
+  }
+  std::printf("chunks:   %zu", reader.chunks().size());
+  for (const auto& [name, count] : compressions) std::printf(", %llu %s", static_cast<unsigned long long>(count), name.c_str());
+  if (!reader.chunks().empty()) {
+    std::printf(" (%llu -> %llu bytes)", static_cast<unsigned long long>(uncompressed),
+                static_cast<unsigned long long>(compressed));
+  }
+  std::printf("\nschemas:  %zu\n", reader.schemas().size());
+  for (const auto& schema : reader.schemas()) {
+    std::printf("  [%u] %s (%s, %zu bytes)\n", static_cast<unsigned>(schema.id), schema.name.c_str(),
+                schema.encoding.c_str(), schema.data.size());
+  }
+  struct ChannelStats {
+    std::uint64_t count = 0;
+    std::uint64_t first = 0;
+    std::uint64_t last = 0;
+  };
+  std::map<std::uint16_t, ChannelStats> stats;
+  std::uint64_t first = 0;
+  std::uint64_t last = 0;
+  for (const auto& message : reader.messages()) {
+    ChannelStats& s = stats[message.channel_id];
+    if (s.count == 0) s.first = message.log_time;
+    s.first = std::min(s.first, message.log_time);
+    s.last = std::max(s.last, message.log_time);
+    ++s.count;
+  }
+  if (!reader.messages().empty()) {
+    first = reader.messages().front().log_time;
+    for (const auto& [id, s] : stats) {
+      first = std::min(first, s.first);
+      last = std::max(last, s.last);
+    }
+  }
+  std::printf("channels: %zu\n", reader.channels().size());
+  for (const auto& channel : reader.channels()) {
+    const ChannelStats& s = stats[channel.id];
+    const double duration = Seconds(s.last - s.first);
+    const double rate = s.count > 1 && duration > 0.0 ? static_cast<double>(s.count - 1) / duration : 0.0;
+    std::printf("  [%u] %s  (%s, schema %u)  %llu messages  %.3f s  %.1f Hz\n", static_cast<unsigned>(channel.id),
+                channel.topic.c_str(), channel.message_encoding.c_str(), static_cast<unsigned>(channel.schema_id),
+                static_cast<unsigned long long>(s.count), duration, rate);
+  }
+  std::printf("messages: %zu, duration %.3f s (log time %.9f .. %.9f s)\n", reader.messages().size(),
+              Seconds(last - first), Seconds(first), Seconds(last));
+}
+
+void RunConvert(const ConvertOptions& options) {
+  const bool in_mcap = EndsWith(options.in, ".mcap");
+  const bool out_mcap = EndsWith(options.out, ".mcap");
+  const bool in_csv = EndsWith(options.in, ".csv");
+  const bool out_csv = EndsWith(options.out, ".csv");
+  if (in_csv && out_mcap) {
+    devices::CsvTraceOptions csv;
+    csv.device_id = options.device_id;
+    csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 0.01;
+    const devices::JointTrace trace = devices::LoadCsvTrace(options.in, csv);
+    devices::McapTraceWriteOptions write;
+    write.source = options.source;
+    write.compression = options.compression;
+    devices::SaveMcapTrace(trace, options.out, write);
+    std::fprintf(stderr, "convert: %zu frames '%s' -> '%s'\n", trace.frames.size(), options.in.c_str(),
+                 options.out.c_str());
+    return;
+  }
+  if (in_mcap && out_csv) {
+    devices::McapTraceOptions read;
+    read.topic = options.topic;
+    const devices::JointTrace trace = devices::LoadMcapTrace(options.in, read);
+    devices::CsvTraceOptions csv;
+    csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 100.0;
+    devices::SaveCsvTrace(trace, options.out, csv);
+    std::fprintf(stderr, "convert: %zu frames '%s' -> '%s'\n", trace.frames.size(), options.in.c_str(),
+                 options.out.c_str());
+    return;
+  }
+  TB_THROW("convert: cannot convert '", options.in, "' to '", options.out,
+           "'; supported: .csv -> .mcap and .mcap -> .csv");
+}
+
+void AddRecordingCommands(CLI::App& app) {
+  static const std::map<std::string, mcap::Compression> kCompressions = {
+      {"none", mcap::Compression::kNone}, {"zstd", mcap::Compression::kZstd}, {"lz4", mcap::Compression::kLz4}};
+
+  auto record_options = std::make_shared<RecordOptions>();
+  CLI::App* record = app.add_subcommand("record", "Record a leader device to MCAP (Isaac Teleop's joint-state layout)");
+  record->add_option("--device", record_options->device,
+                     "synthetic | csv:FILE | mcap:FILE | so101:PORT | emulated")
+      ->capture_default_str();
+  record->add_option("--out", record_options->out, "output .mcap file")->required();
+  record->add_option("--duration", record_options->duration_s, "seconds to record")->capture_default_str();
+  record->add_option("--rate", record_options->rate_hz, "reads per second")->capture_default_str();
+  record->add_flag("--sim-clock", record_options->sim_clock,
+                   "step a simulated clock instead of waiting (records as fast as possible)");
+  record->add_option("--source", record_options->source, "topic prefix: <source>/joint_state[_tracked]")
+      ->capture_default_str();
+  record->add_option("--calibration", record_options->calibration, "so101: LeRobot calibration JSON");
+  record->add_option("--compression", record_options->compression, "chunk compression: none | zstd | lz4")
+      ->transform(CLI::CheckedTransformer(kCompressions, CLI::ignore_case));
+  record->callback([record_options] { RunRecord(*record_options); });
+
+  auto inspect_path = std::make_shared<std::string>();
+  CLI::App* inspect = app.add_subcommand("inspect", "Print an MCAP file's channels, schemas, counts and rates; "
+                                                    "report corruption with its byte offset");
+  inspect->add_option("file", *inspect_path, "MCAP file")->required();
+  inspect->callback([inspect_path] { RunInspect(*inspect_path); });
+
+  auto convert_options = std::make_shared<ConvertOptions>();
+  CLI::App* convert = app.add_subcommand("convert", "Convert a joint trace: CSV -> MCAP or MCAP -> CSV");
+  convert->add_option("in", convert_options->in, "input .csv or .mcap")->required();
+  convert->add_option("out", convert_options->out, "output .mcap or .csv (written atomically)")->required();
+  convert->add_option("--source", convert_options->source, "MCAP topic prefix")->capture_default_str();
+  convert->add_option("--device-id", convert_options->device_id, "device id of imported frames")
+      ->capture_default_str();
+  convert->add_option("--topic", convert_options->topic, "MCAP input topic (default: the */joint_state topic)");
+  convert->add_option("--gripper-scale", convert_options->gripper_scale,
+                      "factor on the gripper column (default 0.01 for CSV -> MCAP: percent -> fraction; 100 back)");
+  convert->add_option("--compression", convert_options->compression, "chunk compression: none | zstd | lz4")
+      ->transform(CLI::CheckedTransformer(kCompressions, CLI::ignore_case));
+  convert->callback([convert_options] { RunConvert(*convert_options); });
+}
+
+}  // namespace tb::cli

@@ -1,0 +1,51 @@
+#pragma once
+
+// Recording subcommands:
+//   teleopbench record --device synthetic|csv:FILE|mcap:FILE|so101:PORT --out rec.mcap --duration S
+//   teleopbench inspect FILE.mcap
+//   teleopbench convert IN OUT        (CSV -> MCAP or MCAP -> CSV, by extension)
+
+#include <string>
+
+#include "devices/mcap/mcap_format.h"
+
+namespace CLI {
+class App;
+}  // namespace CLI
+
+namespace tb::cli {
+
+struct RecordOptions {
+  std::string device = "synthetic";  ///< synthetic | csv:FILE | mcap:FILE | so101:PORT | emulated
+  std::string out;
+  double duration_s = 10.0;
+  double rate_hz = 90.0;             ///< loop rate: Reads per second
+  bool sim_clock = false;            ///< advance a simulated clock instead of sleeping (as fast as possible)
+  std::string source = "leader";     ///< topic prefix
+  std::string calibration;           ///< so101: LeRobot calibration JSON (optional)
+  mcap::Compression compression = mcap::Compression::kNone;
+};
+
+struct ConvertOptions {
+  std::string in;
+  std::string out;
+  std::string source = "leader";
+  std::string device_id = "so101_leader";
+  std::string topic;          ///< MCAP input: the topic to export (empty: the joint_state topic)
+  double gripper_scale = 0.0; ///< 0: 0.01 for CSV -> MCAP (percent -> fraction), 100 for MCAP -> CSV
+  mcap::Compression compression = mcap::Compression::kNone;
+};
+
+/// Adds `record`, `inspect` and `convert` to `app`.
+void AddRecordingCommands(CLI::App& app);
+
+/// Records a device to MCAP, streaming chunks to `out` (crash-safe), printing progress to stderr.
+/// @throws std::exception on a device or I/O error.
+void RunRecord(const RecordOptions& options);
+/// Prints the file's channels, schemas, message counts, duration and rate to stdout.
+/// @throws std::exception naming the byte offset on corruption.
+void RunInspect(const std::string& path);
+/// Converts between CSV and MCAP; writes a temporary file and renames it on success.
+void RunConvert(const ConvertOptions& options);
+
+}  // namespace tb::cli

@@ -1,0 +1,144 @@
+#include "sim/cli/run_command.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "devices/profile_leader.h"
+#include "devices/replay/csv_trace.h"
+#include "devices/replay/trace_replay.h"
+#include "retarget/core/error.h"
+#include "retarget/pipeline/pipeline_file.h"
+#include "sim/loop/run_report.h"
+#include "sim/mujoco/model.h"
+
+namespace tb::cli {
+namespace {
+
+constexpr std::string_view kSyntheticPrefix = "synthetic:";
+
+// "joint=value" pairs of --*-offset.
+std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::string>& items, const char* flag) {
+  std::vector<std::pair<std::string, double>> offsets;
+  for (const std::string& item : items) {
+    const std::size_t eq = item.find('=');
+    TB_THROW_UNLESS(eq != std::string::npos && eq > 0, "teleopbench run: ", flag, " '", item,
+                    "': expected JOINT=RADIANS, e.g. elbow_flex=0.1");
+    std::size_t used = 0;
+    double value = 0.0;
+    const std::string number = item.substr(eq + 1);
+    try {  // std::stod's exceptions become our one-line message; this is the CLI, the catch site
+      value = std::stod(number, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    TB_THROW_UNLESS(used == number.size() && used > 0, "teleopbench run: ", flag, " '", item, "': '", number,
+                    "' is not a number");
+    offsets.emplace_back(item.substr(0, eq), value);
+  }
+  return offsets;
+}
+
+std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options) {
+  if (options.stream.rfind(kSyntheticPrefix, 0) == 0) {
+    devices::ProfileLeaderConfig config;
+    config.profile = devices::ParseLeaderProfile(options.stream.substr(kSyntheticPrefix.size()));
+    config.duration_s = options.loop.duration_s;
+    return std::make_unique<devices::ProfileLeader>(config);
+  }
+  const bool is_csv = options.stream.size() > 4 && options.stream.substr(options.stream.size() - 4) == ".csv";
+  if (is_csv) {
+    devices::CsvTraceOptions csv;
+    csv.gripper_scale = options.gripper_scale;
+    return std::make_unique<devices::TraceReplay>(devices::LoadCsvTrace(options.stream, csv));
+  }
+  return std::make_unique<devices::TraceReplay>(options.stream);
+}
+
+void AddFaultOptions(CLI::App* command, const std::string& prefix, loop::FaultConfig& faults,
+                     std::vector<std::string>& offsets, const std::string& where) {
+  command->add_option("--" + prefix + "-delay", faults.delay_s, "Fixed latency " + where + " (s)");
+  command->add_option("--" + prefix + "-jitter", faults.jitter_s, "Extra latency, uniform in [0, J] " + where + " (s)");
+  command->add_option("--" + prefix + "-dropout", faults.dropout_probability, "Probability a sample is lost " + where);
+  command->add_option("--" + prefix + "-burst-prob", faults.burst_probability,
+                      "Probability a sample starts a burst of losses " + where);
+  command->add_option("--" + prefix + "-burst-len", faults.burst_length, "Samples lost per burst");
+  command->add_option("--" + prefix + "-noise", faults.noise_stddev, "Gaussian noise std-dev " + where + " (rad)");
+  command->add_option("--" + prefix + "-offset", offsets, "JOINT=RAD: a constant offset " + where + " (repeatable)");
+  command->add_option("--" + prefix + "-flip", faults.sign_flips, "JOINT: invert its sign " + where + " (repeatable)");
+}
+
+}  // namespace
+
+void AddRunCommand(CLI::App& app) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* command = app.add_subcommand(
+      "run", "Run the closed loop: a leader stream -> pipeline -> MuJoCo follower, scored into report.json");
+  command->add_option("--scene", options->scene, "Follower scene (MJCF or URDF)")->capture_default_str();
+  command->add_option("--preset", options->preset, "Gain preset of the scene (so101_follower: kp998, kp17.8)")
+      ->capture_default_str();
+  command
+      ->add_option("--stream", options->stream,
+                   "Leader stream: synthetic:upstream|step|chirp|sweep, or a trace file (.csv, .mcap)")
+      ->capture_default_str();
+  command->add_option("--gripper-scale", options->gripper_scale,
+                      "CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)")
+      ->capture_default_str();
+  command->add_option("--pipeline", options->pipeline,
+                      "Pipeline file (default scenes/pipelines/so101_follower_<action>.yaml)");
+  command->add_option("--action", options->action, "Action adapter: joint (joint targets) or task (ee_pose + IK)")
+      ->capture_default_str();
+  command->add_option("--duration", options->loop.duration_s, "Sim time to run (s)")->capture_default_str();
+  command->add_option("--control-rate", options->loop.control_rate_hz, "Control ticks per second of sim time")
+      ->capture_default_str();
+  command->add_option("--substeps", options->loop.substeps, "mj_step calls per tick (0: control period / timestep)")
+      ->capture_default_str();
+  AddFaultOptions(command, "device", options->loop.device_faults, options->device_offsets,
+                  "between the device and the graph");
+  AddFaultOptions(command, "actuator", options->loop.actuator_faults, options->actuator_offsets,
+                  "between the graph and the actuators");
+  command->add_option("--seed", options->loop.device_faults.seed, "Seed of the fault injection")->capture_default_str();
+  command->add_option("--x-fl", options->x_fl, "Task mode: leader base in the follower base, x y z qx qy qz qw")
+      ->expected(7);
+  command->add_option("--workspace-scale", options->loop.task.workspace_scale, "Task mode: leader -> follower scale")
+      ->capture_default_str();
+  command->add_flag("--no-ghost", [options](std::int64_t) { options->loop.pose_ghost = false; },
+                    "Do not pose the ghost leader");
+  command->add_option("--out", options->out, "Output directory for report.json and timeseries.csv")
+      ->capture_default_str();
+  command->callback([options] { RunClosedLoop(*options); });
+}
+
+void RunClosedLoop(RunOptions options) {
+  options.loop.action_mode = loop::ParseActionMode(options.action);
+  if (options.pipeline.empty()) options.pipeline = "scenes/pipelines/so101_follower_" + options.action + ".yaml";
+  options.loop.device_faults.offsets = ParseOffsets(options.device_offsets, "--device-offset");
+  options.loop.actuator_faults.offsets = ParseOffsets(options.actuator_offsets, "--actuator-offset");
+  options.loop.actuator_faults.seed = options.loop.device_faults.seed + 1;  // independent streams, one seed
+  if (!options.x_fl.empty()) {
+    std::copy(options.x_fl.begin(), options.x_fl.end(), options.loop.task.X_FL.begin());
+  }
+
+  const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset});
+  retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
+  std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options);
+  loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
+  closed_loop.Run();
+  const scoring::RunScores scores = closed_loop.recorder().Compute();
+  loop::WriteRunOutputs(options.out,
+                        {{"scene", options.scene},
+                         {"preset", options.preset},
+                         {"stream", options.stream},
+                         {"pipeline", options.pipeline}},
+                        closed_loop, scores);
+  std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
+  const loop::ClosedLoopStats& stats = closed_loop.stats();
+  std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s/report.json and %s/timeseries.csv\n",
+               static_cast<long long>(stats.ticks), stats.wall_time_s,
+               stats.wall_time_s > 0 ? static_cast<double>(stats.ticks) / stats.wall_time_s : 0.0,
+               options.out.c_str(), options.out.c_str());
+}
+
+}  // namespace tb::cli

@@ -1,0 +1,266 @@
+#include "sim/loop/run_report.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <unistd.h>
+
+#include "retarget/core/error.h"
+#include "sim/mujoco/model.h"
+
+namespace tb::loop {
+namespace {
+
+using nlohmann::json;
+
+json ToJson(const scoring::ErrorStats& e) {
+  return {{"num_samples", e.num_samples}, {"rmse", e.rmse}, {"mae", e.mae}, {"max_abs", e.max_abs},
+          {"p95_abs", e.p95_abs}};
+}
+
+json ToJson(const scoring::LagEstimate& lag) {
+  json out = {{"status", std::string(scoring::LagStatusName(lag.status))},
+              {"peak_correlation", lag.peak_correlation},
+              {"step_s", lag.step_s}};
+  out["lag_s"] = lag.lag_s ? json(*lag.lag_s) : json(nullptr);
+  return out;
+}
+
+json ToJson(const scoring::TrackingScores& t) {
+  return {{"error", ToJson(t.error)}, {"lag", ToJson(t.lag)}, {"lag_compensated_rmse", t.lag_compensated_rmse}};
+}
+
+json Optional(const std::optional<double>& value) { return value ? json(*value) : json(nullptr); }
+
+json ToJson(const scoring::RunScores& scores) {
+  json joints = json::array();
+  for (const scoring::JointScores& joint : scores.joints) {
+    joints.push_back({{"name", joint.name},
+                      {"command_vs_follower", ToJson(joint.command_vs_follower)},
+                      {"leader_vs_follower", joint.leader_vs_follower ? ToJson(*joint.leader_vs_follower) : json()},
+                      {"command_ldj", Optional(joint.command_ldj)},
+                      {"follower_ldj", Optional(joint.follower_ldj)},
+                      {"command_jumps", joint.command_jumps},
+                      {"follower_jumps", joint.follower_jumps},
+                      {"stalls",
+                       {{"count", joint.stalls.count},
+                        {"stalled_intervals", joint.stalls.stalled_intervals},
+                        {"longest_s", joint.stalls.longest_s}}}});
+  }
+  json out = {{"num_ticks", scores.num_ticks},
+              {"duration_s", scores.duration_s},
+              {"joints", joints},
+              {"aggregate_command_vs_follower", ToJson(scores.aggregate_command_vs_follower)},
+              {"aggregate_leader_vs_follower",
+               scores.aggregate_leader_vs_follower ? ToJson(*scores.aggregate_leader_vs_follower) : json()}};
+  if (scores.ee) {
+    out["ee"] = {{"position_mm", ToJson(scores.ee->error.position_mm)},
+                 {"orientation_deg", ToJson(scores.ee->error.orientation_deg)},
+                 {"target_ldj", Optional(scores.ee->target_ldj)},
+                 {"achieved_ldj", Optional(scores.ee->achieved_ldj)}};
+  }
+  const scoring::CadenceStats& c = scores.cadence;
+  out["cadence"] = {{"num_intervals", c.num_intervals}, {"nominal_period_s", c.nominal_period_s},
+                    {"mean_s", c.mean_s},               {"p95_s", c.p95_s},
+                    {"max_s", c.max_s},                 {"min_s", c.min_s},
+                    {"achieved_hz", c.achieved_hz},     {"late_intervals", c.late_intervals}};
+  return out;
+}
+
+json ToJson(const FaultConfig& f) {
+  json offsets = json::object();
+  for (const auto& [joint, offset] : f.offsets) offsets[joint] = offset;
+  return {{"delay_s", f.delay_s},
+          {"jitter_s", f.jitter_s},
+          {"dropout_probability", f.dropout_probability},
+          {"burst_probability", f.burst_probability},
+          {"burst_length", f.burst_length},
+          {"noise_stddev", f.noise_stddev},
+          {"offsets", offsets},
+          {"sign_flips", f.sign_flips},
+          {"seed", f.seed}};
+}
+
+json ToJson(const FaultCounters& c) {
+  return {{"pushed", c.pushed}, {"delivered", c.delivered}, {"dropped", c.dropped},
+          {"overwritten", c.overwritten}, {"overflowed", c.overflowed}};
+}
+
+json StatsToJson(const ClosedLoopStats& s) {
+  json warnings = json::object();
+  for (std::size_t w = 0; w < s.mujoco_warnings.size(); ++w) {
+    warnings[std::string(sim::StepWarnings::KindName(w))] = s.mujoco_warnings[w];
+  }
+  json statuses = json::object();
+  for (int i = 0; i < 5; ++i) {
+    statuses[std::string(devices::ReadStatusName(static_cast<devices::ReadStatus>(i)))] = s.device_statuses[i];
+  }
+  return {{"ticks", s.ticks},
+          {"substeps", s.substeps},
+          {"timestep_s", s.timestep_s},
+          {"device_read_statuses", statuses},
+          {"device",
+           {{"reads", s.device.reads},
+            {"ok_reads", s.device.ok_reads},
+            {"partial_reads", s.device.partial_reads},
+            {"failed_reads", s.device.failed_reads},
+            {"timeouts", s.device.timeouts},
+            {"checksum_errors", s.device.checksum_errors},
+            {"reconnects", s.device.reconnects}}},
+          {"device_link", ToJson(s.device_link)},
+          {"actuator_link", ToJson(s.actuator_link)},
+          {"frames_to_graph", s.frames_to_graph},
+          {"actions_applied", s.actions_applied},
+          {"clamped_targets", s.clamped_targets},
+          {"non_finite_targets", s.non_finite_targets},
+          {"ik_not_converged", s.ik_not_converged},
+          {"ik_max_position_error_m", s.ik_max_position_error_m},
+          {"ik_max_orientation_error_rad", s.ik_max_orientation_error_rad},
+          {"mujoco_warnings", warnings}};
+}
+
+// Writes `text` to `path` through a temporary file in the same directory.
+void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path temporary =
+      path.parent_path() / ("." + path.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    TB_THROW_UNLESS(out.good(), "WriteRunOutputs(): cannot write '", temporary.string(), "'");
+    out << text;
+    out.flush();
+    if (!out.good()) {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      TB_THROW("WriteRunOutputs(): writing '", temporary.string(), "' failed");
+    }
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    TB_THROW("WriteRunOutputs(): cannot rename '", temporary.string(), "' to '", path.string(), "': ", error.message());
+  }
+}
+
+std::string TimeseriesCsv(const ClosedLoop& loop) {
+  const scoring::Recorder& recorder = loop.recorder();
+  const std::vector<std::string>& joints = loop.scored_joints();
+  const bool has_leader = recorder.config().record_leader;
+  std::ostringstream out;
+  out.precision(17);
+  out << "t_s";
+  for (const std::string& joint : joints) {
+    if (has_leader) out << ",leader_" << joint;
+    out << ",command_" << joint << ",follower_" << joint;
+  }
+  out << ",ee_position_error_mm,ee_orientation_error_deg\n";
+  const auto command = recorder.command();
+  const auto follower = recorder.follower();
+  const auto leader = recorder.leader();
+  std::span<const std::int64_t> t_ns = recorder.time_ns();
+  std::span<const scoring::Pose> target = recorder.ee_target();
+  std::span<const scoring::Pose> achieved = recorder.ee_achieved();
+  for (std::size_t k = 0; k < recorder.num_ticks(); ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    out << static_cast<double>(t_ns[k]) * 1e-9;
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      const auto col = static_cast<Eigen::Index>(j);
+      if (has_leader) out << ',' << leader(row, col);
+      out << ',' << command(row, col) << ',' << follower(row, col);
+    }
+    out << ',' << scoring::PositionErrorMm(target[k], achieved[k]) << ','
+        << scoring::OrientationErrorDeg(target[k], achieved[k]) << '\n';
+  }
+  return out.str();
+}
+
+std::string Format(const char* format, double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), format, value);
+  return buffer;
+}
+
+std::string LagCell(const scoring::LagEstimate& lag) {
+  if (!lag.lag_s) return "   -  (" + std::string(scoring::LagStatusName(lag.status)) + ")";
+  return Format("%6.1f", *lag.lag_s * 1e3) + Format(" (r %.2f)", lag.peak_correlation);
+}
+
+}  // namespace
+
+void WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
+                     const ClosedLoop& loop, const scoring::RunScores& scores) {
+  std::error_code error;
+  std::filesystem::create_directories(directory, error);
+  TB_THROW_UNLESS(!error, "WriteRunOutputs(): cannot create '", directory.string(), "': ", error.message());
+
+  const ClosedLoopConfig& config = loop.config();
+  json report;
+  report["versions"] = {{"teleopbench", TB_VERSION}, {"mujoco", sim::MujocoVersion()}};
+  json run = json::object();
+  for (const auto& [key, value] : description) run[key] = value;
+  run["duration_s"] = config.duration_s;
+  run["control_rate_hz"] = config.control_rate_hz;
+  run["action_mode"] = config.action_mode == ActionMode::kJoint ? "joint" : "task";
+  run["action_output"] = config.action_output;
+  run["action_labels"] = loop.action_labels();
+  run["scored_joints"] = loop.scored_joints();
+  run["device_faults"] = ToJson(config.device_faults);
+  run["actuator_faults"] = ToJson(config.actuator_faults);
+  report["configuration"] = run;
+  report["stats"] = StatsToJson(loop.stats());
+  report["scores"] = ToJson(scores);
+  report["performance"] = {{"wall_time_s", loop.stats().wall_time_s},
+                           {"ticks_per_second", loop.stats().wall_time_s > 0
+                                                    ? static_cast<double>(loop.stats().ticks) / loop.stats().wall_time_s
+                                                    : 0.0}};
+  WriteAtomically(directory / "report.json", report.dump(2) + "\n");
+  WriteAtomically(directory / "timeseries.csv", TimeseriesCsv(loop));
+}
+
+std::string FormatSummary(const ClosedLoop& loop, const scoring::RunScores& scores) {
+  std::ostringstream out;
+  const bool has_leader = scores.aggregate_leader_vs_follower.has_value();
+  out << "joint           command->follower (mrad)             lag ms (corr)";
+  if (has_leader) out << "      leader->follower rmse (mrad)";
+  out << "\n                rmse     mae      max      p95\n";
+  auto row = [&](const std::string& name, const scoring::TrackingScores& cmd,
+                 const std::optional<scoring::TrackingScores>& leader) {
+    char label[32];
+    std::snprintf(label, sizeof(label), "%-14s", name.c_str());
+    out << label << Format("%8.2f", cmd.error.rmse * 1e3) << Format(" %8.2f", cmd.error.mae * 1e3)
+        << Format(" %8.2f", cmd.error.max_abs * 1e3) << Format(" %8.2f", cmd.error.p95_abs * 1e3) << "   "
+        << LagCell(cmd.lag);
+    if (leader) out << "      " << Format("%8.2f", leader->error.rmse * 1e3);
+    out << '\n';
+  };
+  for (const scoring::JointScores& joint : scores.joints) {
+    row(joint.name, joint.command_vs_follower, joint.leader_vs_follower);
+  }
+  row("aggregate", scores.aggregate_command_vs_follower, scores.aggregate_leader_vs_follower);
+  if (scores.ee) {
+    out << "end effector:   position rmse " << Format("%.2f", scores.ee->error.position_mm.rmse) << " mm (max "
+        << Format("%.2f", scores.ee->error.position_mm.max_abs) << "), orientation rmse "
+        << Format("%.2f", scores.ee->error.orientation_deg.rmse) << " deg (max "
+        << Format("%.2f", scores.ee->error.orientation_deg.max_abs) << ")\n";
+  }
+  const ClosedLoopStats& s = loop.stats();
+  out << "ticks " << s.ticks << " x " << s.substeps << " substeps; frames to graph " << s.frames_to_graph
+      << ", actions applied " << s.actions_applied << "; dropped device/actuator samples " << s.device_link.dropped
+      << "/" << s.actuator_link.dropped << "; clamped targets " << s.clamped_targets;
+  std::int64_t warnings = 0;
+  for (std::int64_t w : s.mujoco_warnings) warnings += w;
+  out << "; MuJoCo warnings " << warnings;
+  if (loop.config().action_mode == ActionMode::kTask) {
+    out << "; IK not converged " << s.ik_not_converged << " (max residual "
+        << Format("%.2f", s.ik_max_position_error_m * 1e3) << " mm)";
+  }
+  out << "\n";
+  return out.str();
+}
+
+}  // namespace tb::loop

@@ -1,0 +1,146 @@
+#pragma once
+
+// Recorder: the closed loop's scoring sink. It preallocates for a run, takes one Record() per tick without
+// allocating, and scores the whole run in Compute() at the end (design guide §6.3 step 4).
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sim/scoring/cadence.h"
+#include "sim/scoring/error_stats.h"
+#include "sim/scoring/lag.h"
+#include "sim/scoring/pose_metrics.h"
+#include "sim/scoring/smoothness.h"
+
+namespace tb::scoring {
+
+/// One scored joint of the follower.
+struct JointSpec {
+  std::string name;
+  bool is_angle = true;      ///< revolute, rad: errors and steps are wrapped to (-pi, pi]; false: linear (m)
+  bool in_aggregate = true;  ///< pooled into the aggregate statistics (leave out joints of another unit)
+};
+
+/// Thresholds and settings of every metric.
+struct ScoringConfig {
+  LagConfig lag;
+  SmoothnessConfig smoothness;
+  StallConfig stall;
+  double jump_threshold{0.05};  ///< per-tick step counted as a jump, joint unit (rad: about 2.9 deg)
+  double late_factor{1.5};      ///< a tick interval over late_factor * nominal period is late
+};
+
+/// What a Recorder records and for how long.
+struct RecorderConfig {
+  std::vector<JointSpec> joints;     ///< order of the command, follower and leader vectors
+  std::size_t capacity_ticks = 0;    ///< ticks preallocated; Record() beyond this throws
+  double nominal_period_s = 0.0;     ///< control period, s, > 0 (for the cadence)
+  bool record_leader = false;        ///< each tick carries the leader in the joints' order and units
+  bool record_ee_pose = false;       ///< each tick carries the end-effector target and achieved poses
+  ScoringConfig scoring;
+};
+
+/// One tick's sample. Spans are read during Record() only.
+struct TickRecord {
+  std::int64_t t_ns = 0;              ///< sim (or device) time of the tick, ns
+  std::span<const double> command;    ///< (joints) the joint targets sent to the follower
+  std::span<const double> follower;   ///< (joints) the follower's joint positions after the tick
+  std::span<const double> leader;     ///< (joints) the leader mapped to follower joints; empty unless record_leader
+  std::span<const double> ee_target;  ///< (7) [x y z qx qy qz qw]; empty unless record_ee_pose
+  std::span<const double> ee_achieved;  ///< (7) the follower's end-effector pose; empty unless record_ee_pose
+};
+
+/// Error, lag and lag-compensated RMSE of one reference against the follower.
+struct TrackingScores {
+  ErrorStats error;                   ///< of reference - follower, joint unit (rad)
+  LagEstimate lag;                    ///< follower delay behind the reference
+  double lag_compensated_rmse = 0.0;  ///< RMSE after shifting the follower back by lag.lag_s; equals error.rmse when
+                                      ///< there is no lag estimate
+};
+
+/// Everything scored for one joint.
+struct JointScores {
+  std::string name;
+  TrackingScores command_vs_follower;
+  std::optional<TrackingScores> leader_vs_follower;  ///< set when the leader was recorded
+  std::optional<double> command_ldj;                 ///< log dimensionless jerk; nullopt if it never moved
+  std::optional<double> follower_ldj;
+  int command_jumps = 0;
+  int follower_jumps = 0;
+  StallStats stalls;
+};
+
+/// End-effector scores, when poses were recorded.
+struct PoseScores {
+  PoseErrorStats error;                ///< target vs achieved, mm and deg
+  std::optional<double> target_ldj;    ///< of the 3-D target position
+  std::optional<double> achieved_ldj;  ///< of the 3-D achieved position
+};
+
+/// The scores of a run; plain data for report.json.
+struct RunScores {
+  std::size_t num_ticks = 0;
+  double duration_s = 0.0;  ///< last tick time - first tick time
+  std::vector<JointScores> joints;
+  /// Pooled over the in_aggregate joints: statistics of all their samples together, one lag shared by all (the
+  /// correlation curves averaged) and the lag-compensated RMSE with that shared lag.
+  TrackingScores aggregate_command_vs_follower;
+  std::optional<TrackingScores> aggregate_leader_vs_follower;
+  std::optional<PoseScores> ee;
+  CadenceStats cadence;
+};
+
+/// Records a run tick by tick and scores it.
+class Recorder {
+ public:
+  /// Allocates every buffer for config.capacity_ticks ticks.
+  /// @throws std::exception if there are no joints, a joint name is empty or repeated, capacity_ticks is 0 or
+  ///         nominal_period_s is not > 0.
+  explicit Recorder(RecorderConfig config);
+
+  /// Appends one tick. Does not allocate.
+  /// @throws std::exception if the recorder is full, t_ns is not after the previous tick, a span has the wrong
+  ///         size (joints, or 7 for poses; empty where not recorded) or a value is not finite.
+  void Record(const TickRecord& tick);
+
+  /// Forgets the recorded ticks, keeping the buffers.
+  void Clear() { num_ticks_ = 0; }
+
+  /// Scores the recorded ticks. Allocates; call it once at the end.
+  /// @throws std::exception if fewer than 2 ticks were recorded, or a metric's own precondition fails (for example
+  ///         a series shorter than the jerk smoothing window).
+  RunScores Compute() const;
+
+  const RecorderConfig& config() const { return config_; }
+  std::size_t num_ticks() const { return num_ticks_; }
+  std::size_t capacity() const { return config_.capacity_ticks; }
+  /// The recorded tick times, ns, and joint series (num_ticks x joints), e.g. for timeseries.csv.
+  std::span<const std::int64_t> time_ns() const { return {t_ns_.data(), num_ticks_}; }
+  auto command() const { return command_.topRows(static_cast<Eigen::Index>(num_ticks_)); }
+  auto follower() const { return follower_.topRows(static_cast<Eigen::Index>(num_ticks_)); }
+  /// (num_ticks x joints), or no rows unless record_leader.
+  auto leader() const { return leader_.topRows(static_cast<Eigen::Index>(config_.record_leader ? num_ticks_ : 0)); }
+  std::span<const Pose> ee_target() const { return {ee_target_.data(), config_.record_ee_pose ? num_ticks_ : 0}; }
+  std::span<const Pose> ee_achieved() const {
+    return {ee_achieved_.data(), config_.record_ee_pose ? num_ticks_ : 0};
+  }
+
+ private:
+  RecorderConfig config_;
+  std::size_t num_ticks_ = 0;
+  std::vector<std::int64_t> t_ns_;  // (capacity)
+  // Column-major (capacity x joints): a joint's series is contiguous, which is what the metrics read.
+  Eigen::MatrixXd command_;
+  Eigen::MatrixXd follower_;
+  Eigen::MatrixXd leader_;  // (capacity x joints), or (0 x joints) unless record_leader
+  std::vector<Pose> ee_target_;    // (capacity), or empty unless record_ee_pose
+  std::vector<Pose> ee_achieved_;  // (capacity), or empty unless record_ee_pose
+};
+
+}  // namespace tb::scoring

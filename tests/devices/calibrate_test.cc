@@ -1,0 +1,138 @@
+// The calibration flow against the emulator (scripted: no prompts, a timed sweep), the JSON round trip, and a
+// leader reading with the calibration it produced.
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "devices/feetech/bus.h"
+#include "devices/feetech/calibration.h"
+#include "devices/feetech/emulated_bus.h"
+#include "devices/feetech/so101_leader.h"
+#include "retarget/core/error.h"
+#include "tests/devices/emulator_fixture.h"
+
+namespace tb::feetech {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+using testing::MonotonicNs;
+using testing::ScratchDir;
+using testing::StartEmulator;
+
+constexpr double kTickRad = 2.0 * std::numbers::pi / kTicksPerTurn;
+
+TEST(CalibrationJsonTest, RoundTripsLeRobotFiles) {
+  // The public LeRobot fixture values (reference §2.7), in LeRobot's own layout.
+  const std::string text = R"({
+    "shoulder_pan": {"id": 1, "drive_mode": 0, "homing_offset": -33, "range_min": 743, "range_max": 3458},
+    "shoulder_lift": {"id": 2, "drive_mode": 0, "homing_offset": -36, "range_min": 915, "range_max": 3273},
+    "elbow_flex": {"id": 3, "drive_mode": 0, "homing_offset": 667, "range_min": 154, "range_max": 2334},
+    "wrist_flex": {"id": 4, "drive_mode": 0, "homing_offset": -69, "range_min": 805, "range_max": 3142},
+    "wrist_roll": {"id": 5, "drive_mode": 0, "homing_offset": 81, "range_min": 66, "range_max": 3894},
+    "gripper": {"id": 6, "drive_mode": 0, "homing_offset": 63, "range_min": 1456, "range_max": 2901}
+  })";
+  const Calibration parsed = ParseCalibrationJson(text, "fixture");
+  ASSERT_EQ(parsed.motors.size(), 6u);
+  const MotorCalibration* elbow = parsed.Find("elbow_flex");
+  ASSERT_NE(elbow, nullptr);
+  EXPECT_EQ(elbow->id, 3);
+  EXPECT_EQ(elbow->homing_offset, 667);
+  EXPECT_EQ(elbow->range_min, 154);
+  const Calibration again = ParseCalibrationJson(CalibrationToJson(parsed), "again");
+  EXPECT_EQ(CalibrationToJson(again), CalibrationToJson(parsed));
+  EXPECT_THAT(CalibrationToJson(parsed), HasSubstr("\n    \"shoulder_pan\": {\n        \"id\": 1,"));
+
+  ScratchDir dir;
+  const std::string path = dir.File("calib.json");
+  SaveCalibrationFile(parsed, path);
+  EXPECT_EQ(CalibrationToJson(LoadCalibrationFile(path)), CalibrationToJson(parsed));
+}
+
+TEST(CalibrationJsonTest, ErrorsNameTheFileAndMotor) {
+  EXPECT_THAT([] { ParseCalibrationJson("{", "a.json"); },
+              ThrowsMessage<tb::Error>(AllOf(HasSubstr("'a.json'"), HasSubstr("not valid JSON"))));
+  EXPECT_THAT([] { ParseCalibrationJson(R"({"gripper": {"id": 6, "drive_mode": 0, "homing_offset": 0,
+                                            "range_min": 10}})", "b.json"); },
+              ThrowsMessage<tb::Error>(AllOf(HasSubstr("'b.json'"), HasSubstr("motor 'gripper' has no 'range_max'"))));
+  EXPECT_THAT([] { ParseCalibrationJson(R"({"gripper": {"id": 6, "drive_mode": 0, "homing_offset": 0,
+                                            "range_min": 10, "range_max": 5}})", "c.json"); },
+              ThrowsMessage<tb::Error>(HasSubstr("range [10, 5]")));
+  EXPECT_THAT([] { LoadCalibrationFile("/nonexistent/calib.json"); },
+              ThrowsMessage<tb::Error>(HasSubstr("'/nonexistent/calib.json'")));
+}
+
+TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
+  ScratchDir dir;
+  EmulatedBusConfig bus_config;  // the synthetic leader, in wall time: joints sweep +-0.6 rad once a second
+  auto emulator = StartEmulator(dir, bus_config);
+
+  SerialPort port(SerialPortConfig{emulator->link_path()});
+  FeetechBus bus(port, BusTiming{.return_delay_us = 0, .reply_timeout_us = 20000});
+  CalibrationUser user;
+  int prompts = 0;
+  user.wait_until_ready = [&](std::string_view) { ++prompts; };
+  auto sweep_start = std::chrono::steady_clock::now();
+  user.begin_sweep = [&](std::string_view) {
+    ++prompts;
+    sweep_start = std::chrono::steady_clock::now();
+  };
+  user.sweep_done = [&] { return std::chrono::steady_clock::now() - sweep_start > std::chrono::milliseconds(1100); };
+  std::ostringstream log;
+  const Calibration calibration = RunCalibrationFlow(bus, CalibrationFlowConfig{}, user, log);
+  EXPECT_EQ(prompts, 2);
+  ASSERT_EQ(calibration.motors.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const MotorCalibration& motor = calibration.motors[i];
+    EXPECT_EQ(motor.name, kSo101JointNames[i]);
+    EXPECT_EQ(motor.id, static_cast<int>(i + 1));
+    EXPECT_EQ(motor.drive_mode, 0);
+    // The servo now holds the offset the file records.
+    EXPECT_EQ(emulator->homing_offset(static_cast<std::uint8_t>(i + 1)), motor.homing_offset) << motor.name;
+  }
+  // Arm joints swept +-0.6 rad = +-391 ticks about the actual 2048; the ranges are in the homed frame.
+  for (std::size_t i : {0u, 1u, 2u, 3u}) {
+    const MotorCalibration& motor = calibration.motors[i];
+    EXPECT_NEAR(motor.range_max - motor.range_min, 2 * 391, 12) << motor.name;
+    EXPECT_NEAR((motor.range_min + motor.range_max) / 2 + motor.homing_offset, 2048, 6) << motor.name;
+  }
+  EXPECT_EQ(calibration.motors[4].range_min, 0);  // wrist_roll: full turn, as LeRobot does
+  EXPECT_EQ(calibration.motors[4].range_max, 4095);
+  EXPECT_NEAR(calibration.motors[5].range_max - calibration.motors[5].range_min,
+              kEmulatedGripperMaxTicks - kEmulatedGripperMinTicks, 12);
+  port.Close();
+
+  // Round trip: the file the flow made, read back, drives a leader on the same (now homed) servos.
+  const std::string path = dir.File("calib.json");
+  SaveCalibrationFile(calibration, path);
+  So101LeaderConfig config;
+  config.port = emulator->link_path();
+  config.calibration = LoadCalibrationFile(path);
+  config.normalize_gripper = true;
+  config.timing.reply_timeout_us = 20000;
+  So101Leader leader(config);
+  leader.Open();
+  leader.Activate();
+  JointStateFrame frame;
+  double max_abs = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    ASSERT_NE(leader.Read(MonotonicNs(), frame), devices::ReadStatus::kDisconnected);
+    for (std::size_t i = 0; i < 4; ++i) {
+      EXPECT_LE(std::abs(frame.joints[i].position), 0.6 + 8 * kTickRad) << frame.joints[i].name;
+      max_abs = std::max(max_abs, std::abs(frame.joints[i].position));
+    }
+    EXPECT_GE(frame.joints[5].position, 0.0);
+    EXPECT_LE(frame.joints[5].position, 1.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_GT(max_abs, 0.3);  // it moved, and zero is the middle of the swept range
+}
+
+}  // namespace
+}  // namespace tb::feetech

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# `teleopbench emulate so101` + `teleopbench calibrate`, scripted: the emulator runs as its own process, the
+# calibration is written as LeRobot JSON, and the emulator stops promptly on SIGTERM.
+set -euo pipefail
+teleopbench="$1"
+dir="$(mktemp -d)"
+emulator_pid=""
+cleanup() {
+  if [[ -n "$emulator_pid" ]] && kill -0 "$emulator_pid" 2>/dev/null; then kill -KILL "$emulator_pid"; fi
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+
+"$teleopbench" emulate so101 --link "$dir/so101" --synthetic 2>"$dir/emulate.log" &
+emulator_pid=$!
+for _ in $(seq 100); do [[ -e "$dir/so101" ]] && break; sleep 0.05; done
+[[ -e "$dir/so101" ]] || { echo "FAIL: the emulator did not create $dir/so101"; cat "$dir/emulate.log"; exit 1; }
+
+"$teleopbench" calibrate --port "$dir/so101" --out "$dir/calib.json" --yes --sweep-seconds 1.1 </dev/null \
+  2>"$dir/calibrate.log" || { echo "FAIL: calibrate"; cat "$dir/calibrate.log"; exit 1; }
+for joint in shoulder_pan shoulder_lift elbow_flex wrist_flex wrist_roll gripper; do
+  grep -q "\"$joint\": {" "$dir/calib.json" || { echo "FAIL: no $joint in calib.json"; cat "$dir/calib.json"; exit 1; }
+done
+grep -q '"homing_offset"' "$dir/calib.json"
+ls "$dir" | grep -q '\.tmp' && { echo "FAIL: a temporary file was left behind"; exit 1; }
+
+# A missing port is named in a one-line error, exit code 1.
+set +e
+"$teleopbench" calibrate --port "$dir/missing" --out "$dir/x.json" --yes 2>"$dir/missing.log"
+code=$?
+set -e
+[[ $code -eq 1 ]] || { echo "FAIL: exit code $code for a missing port"; exit 1; }
+grep -q "'$dir/missing'" "$dir/missing.log" || { echo "FAIL: error does not name the port"; cat "$dir/missing.log"; exit 1; }
+
+kill -TERM "$emulator_pid"
+for _ in $(seq 40); do kill -0 "$emulator_pid" 2>/dev/null || break; sleep 0.05; done
+if kill -0 "$emulator_pid" 2>/dev/null; then echo "FAIL: the emulator did not stop within 2 s of SIGTERM"; exit 1; fi
+wait "$emulator_pid" || { echo "FAIL: the emulator exited with an error"; cat "$dir/emulate.log"; exit 1; }
+emulator_pid=""
+[[ ! -e "$dir/so101" ]] || { echo "FAIL: the link was not removed"; exit 1; }
+echo "device cli: ok"

@@ -1,0 +1,27 @@
+# MCAP recording, joint traces and replay (tb::mcap, tb::replay), and the recording subcommands.
+tb_add_test(mcap_tests
+  SOURCES
+    mcap_roundtrip_test.cc
+    joint_trace_test.cc
+  LIBS tb::mcap tb::replay
+  LABELS devices)
+
+# The recording subcommands' functions, compiled in directly (teleopbench itself is an executable).
+tb_add_test(recording_command_tests
+  SOURCES
+    inspect_test.cc
+    ${PROJECT_SOURCE_DIR}/sim/cli/recording_commands.cc
+  LIBS tb::mcap tb::replay CLI11::CLI11
+  LABELS devices cli)
+
+# Its own executable: it links the allocation counter, which replaces operator new.
+tb_add_test(replay_allocation_tests
+  SOURCES replay_allocation_test.cc
+  LIBS tb::replay tb_allocation_counter
+  LABELS devices)
+
+# Interop with the reference TypeScript implementation (@mcap/core from npm; `npm ci` into the build tree).
+add_test(NAME mcap_interop
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/interop/interop_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/mcap_interop)
+set_tests_properties(mcap_interop PROPERTIES LABELS "interop" SKIP_RETURN_CODE 77 TIMEOUT 300)

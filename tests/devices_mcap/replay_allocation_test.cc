@@ -1,0 +1,51 @@
+// The replay and recording per-frame paths do not allocate once warmed up (design guide §6.2).
+
+#include <gtest/gtest.h>
+
+#include "devices/mcap/joint_state_codec.h"
+#include "devices/replay/synthetic_leader.h"
+#include "devices/replay/trace_replay.h"
+#include "tests/support/counting_allocator.h"
+
+namespace tb::devices {
+namespace {
+
+TEST(ReplayAllocationTest, ReadDoesNotAllocateAfterWarmUp) {
+  JointTrace trace;
+  for (int f = 0; f < 200; ++f) {
+    JointStateFrame frame;
+    frame.device_id = "so101_leader_with_a_long_device_id";  // beyond the small-string buffer
+    SyntheticLeader::FillFrame(f, frame);
+    frame.sample_time_ns = f * 10'000'000LL;
+    trace.frames.push_back(frame);
+  }
+  TraceReplay replay(std::move(trace));
+  replay.Open();
+  replay.Activate();
+  JointStateFrame frame;
+  ASSERT_EQ(replay.Read(0, frame), ReadStatus::kOk);  // warm-up: the frame grows once
+  const long allocations = tb::testing::CountAllocations([&] {
+    for (std::int64_t t = 5'000'000; t < 1'990'000'000; t += 5'000'000) replay.Read(t, frame);
+  });
+  EXPECT_EQ(allocations, 0);
+}
+
+TEST(ReplayAllocationTest, SyntheticReadAndEncodeDoNotAllocate) {
+  SyntheticLeader leader;
+  leader.Open();
+  leader.Activate();
+  mcap::JointStateEncoder encoder;
+  JointStateFrame frame;
+  leader.Read(0, frame);
+  encoder.Encode(frame);
+  const long allocations = tb::testing::CountAllocations([&] {
+    for (std::int64_t f = 1; f < 500; ++f) {
+      leader.Read(f * 11'111'112, frame);
+      encoder.Encode(frame);
+    }
+  });
+  EXPECT_EQ(allocations, 0);
+}
+
+}  // namespace
+}  // namespace tb::devices

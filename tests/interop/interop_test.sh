@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# MCAP interop test: teleopbench's files are read by @mcap/core (stream and indexed readers, uncompressed, zstd and
+# lz4 chunks), and a file written by @mcap/core's McapWriter is read back by teleopbench, bit-identical.
+# Usage: interop_test.sh TELEOPBENCH SOURCE_DIR WORK_DIR. Exits 77 (CTest: skipped) when node or npm is missing.
+set -euo pipefail
+teleopbench=$1
+source_dir=$2
+work=$3
+
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "interop_test.sh: node/npm not found, skipping"
+  exit 77
+fi
+mkdir -p "$work"
+# npm ci into the build tree, only when the lock file changed (package-lock.json pins every version).
+if ! cmp -s "$source_dir/tests/interop/package-lock.json" "$work/package-lock.json" || [ ! -d "$work/node_modules" ]; then
+  cp "$source_dir/tests/interop/package.json" "$source_dir/tests/interop/package-lock.json" "$work/"
+  (cd "$work" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+cp "$source_dir/tests/interop/interop.mjs" "$work/"
+
+csv="$source_dir/recordings/so101_bipu_startled.csv"
+for compression in none zstd lz4; do
+  "$teleopbench" convert "$csv" "$work/ours_$compression.mcap" --compression "$compression"
+  node "$work/interop.mjs" read "$work/ours_$compression.mcap" 1132
+done
+node "$work/interop.mjs" copy "$work/ours_none.mcap" "$work/theirs.mcap"
+"$teleopbench" inspect "$work/theirs.mcap" | grep -q "status:   complete, indexed"
+"$teleopbench" convert "$work/theirs.mcap" "$work/theirs.csv"
+cmp "$work/theirs.csv" "$csv"
+echo "interop_test.sh: ok"

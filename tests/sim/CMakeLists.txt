@@ -1,0 +1,10 @@
+# tb::sim tests: the MuJoCo follower scenes, loaders, action adapters and IK. They fail on any MuJoCo warning.
+# The URDF cross-check also links tb::kinematics (our URDF forward kinematics).
+tb_add_test(sim_tests
+  SOURCES
+    actions_test.cc
+    ik_test.cc
+    model_test.cc
+    scenes_test.cc
+  LIBS tb::sim tb::kinematics
+  LABELS mujoco)

@@ -1,0 +1,113 @@
+// sim::Model / sim::Data: loading MJCF and URDF, load errors, gain presets, warnings read-out.
+
+#include "sim/mujoco/model.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "retarget/core/error.h"
+#include "tests/sim/sim_test_util.h"
+
+namespace tb::sim {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::Repo;
+using testing::SimTest;
+
+using ModelTest = SimTest;
+
+TEST_F(ModelTest, RunsOnMujoco222) { EXPECT_EQ(MujocoVersion(), 222); }
+
+TEST_F(ModelTest, LoadErrorNamesTheFileAndMujocosMessage) {
+  const std::string path = ::testing::TempDir() + "tb_sim_bad_model.xml";
+  {
+    std::FILE* file = std::fopen(path.c_str(), "w");
+    ASSERT_NE(file, nullptr);
+    std::fputs("<mujoco><worldbody><geom type=\"box\" size=\"0.1 0.1 0.1\" kv=\"1\"/></worldbody></mujoco>", file);
+    std::fclose(file);
+  }
+  try {
+    (void)Model::FromFile(path);
+    FAIL() << "expected a load error";
+  } catch (const tb::Error& error) {
+    EXPECT_THAT(error.what(), HasSubstr(path));
+    EXPECT_THAT(error.what(), HasSubstr("unrecognized attribute: 'kv'"));
+  }
+}
+
+TEST_F(ModelTest, MissingFileIsAnError) {
+  EXPECT_THAT([] { (void)Model::FromFile("/nonexistent/scene.xml"); },
+              ::testing::ThrowsMessage<tb::Error>(HasSubstr("/nonexistent/scene.xml")));
+}
+
+TEST_F(ModelTest, LoadsFromStringAndNamesTheSourceOnError) {
+  const Model model = Model::FromString(
+      R"(<mujoco><worldbody><body><joint name="hinge"/><geom size="0.1" mass="1"/></body></worldbody></mujoco>)",
+      "inline.xml");
+  EXPECT_EQ(model.nq(), 1);
+  EXPECT_TRUE(model.load_warning().empty());
+  EXPECT_THAT([] { (void)Model::FromString("<mujoco><worldbody><bogus/></worldbody></mujoco>", "broken.xml"); },
+              ::testing::ThrowsMessage<tb::Error>(HasSubstr("broken.xml")));
+}
+
+TEST_F(ModelTest, LoadsUrdf) {
+  const Model model = Model::FromFile(Repo("scenes/so101_leader.urdf"));
+  EXPECT_EQ(model.nq(), 6);
+  EXPECT_TRUE(model.FindId("joint", "wrist_roll").has_value());
+}
+
+TEST_F(ModelTest, GainPresetsRewriteActuatorsAndJoints) {
+  const Model stiff = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998"});
+  const Model soft = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp17.8"});
+  EXPECT_EQ(stiff.gain_preset(), "kp998");
+  EXPECT_THAT(soft.GainPresetNames(), ::testing::UnorderedElementsAre("kp998", "kp17.8"));
+  // The details are checked through the scene tests (raw MuJoCo fields); here: an unknown preset lists the known.
+  EXPECT_THAT([] { (void)Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp9000"}); },
+              ::testing::ThrowsMessage<tb::Error>(
+                  ::testing::AllOf(HasSubstr("kp9000"), HasSubstr("kp998"), HasSubstr("kp17.8"))));
+}
+
+TEST_F(ModelTest, FindIdRejectsUnknownTypes) {
+  const Model model = Model::FromFile(Repo(testing::kSo101Scene));
+  EXPECT_TRUE(model.FindId("site", "ee").has_value());
+  EXPECT_FALSE(model.FindId("site", "nope").has_value());
+  EXPECT_THROW((void)model.FindId("tendon", "x"), tb::Error);
+}
+
+TEST_F(ModelTest, TakeWarningsReadsAndClearsMujocosCounters) {
+  const Model model = Model::FromString(
+      R"(<mujoco><worldbody><body><joint name="hinge"/><geom size="0.1" mass="1"/></body></worldbody></mujoco>)",
+      "nan.xml");
+  Data data(model);
+  Step(model, data);
+  EXPECT_FALSE(TakeWarnings(data).any());
+  // A NaN position makes MuJoCo raise badqpos (and reset the state); the handler counts the message.
+  const std::int64_t before = GlobalWarningCount();
+  data.qpos()[0] = std::nan("");
+  Step(model, data);
+  const StepWarnings warnings = TakeWarnings(data);
+  EXPECT_EQ(warnings.counts[4], 1) << warnings.ToString();
+  EXPECT_EQ(warnings.ToString(), "badqpos x1");
+  EXPECT_FALSE(TakeWarnings(data).any());
+  EXPECT_EQ(GlobalWarningCount(), before + 1);
+  EXPECT_THAT(LastWarningMessage(), HasSubstr("QPOS"));
+  // This test provoked its warning on purpose: do not let the fixture fail on it.
+  SetUp();
+}
+
+TEST_F(ModelTest, ResetToKeyframe) {
+  const Model model = Model::FromFile(Repo(testing::kPandaScene));
+  Data data(model);
+  Reset(model, data, "home");
+  EXPECT_NEAR(data.qpos()[7 + 3], -2.356194, 1e-12);  // the cube's free joint comes first
+  EXPECT_NEAR(data.ctrl()[3], -2.356194, 1e-12);
+  EXPECT_THAT([&] { Reset(model, data, "away"); }, ::testing::ThrowsMessage<tb::Error>(HasSubstr("home")));
+}
+
+}  // namespace
+}  // namespace tb::sim
