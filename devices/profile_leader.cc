@@ -65,19 +65,18 @@ double ProfileValue(const ProfileLeaderConfig& config, std::size_t index, double
   return 0.0;
 }
 
-ProfileLeader::ProfileLeader(ProfileLeaderConfig config)
-    : config_(std::move(config)), period_ns_(0) {
+ProfileLeader::ProfileLeader(ProfileLeaderConfig config) : config_(std::move(config)) {
   TB_THROW_UNLESS(std::isfinite(config_.rate_hz) && config_.rate_hz > 0, "ProfileLeader(): rate_hz must be > 0, got ",
                   config_.rate_hz);
   TB_THROW_UNLESS(std::isfinite(config_.duration_s) && config_.duration_s > 0,
                   "ProfileLeader(): duration_s must be > 0, got ", config_.duration_s);
   TB_THROW_UNLESS(!config_.joint_names.empty(), "ProfileLeader(): joint_names is empty");
-  period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.rate_hz));
 }
 
 void ProfileLeader::Open() { set_state(LifecycleState::kInactive); }
 void ProfileLeader::Activate() {
-  next_sample_ns_ = 0;
+  started_ = false;
+  next_sample_ = 0;
   set_state(LifecycleState::kActive);
 }
 void ProfileLeader::Deactivate() { set_state(LifecycleState::kInactive); }
@@ -86,16 +85,23 @@ void ProfileLeader::Close() { set_state(LifecycleState::kUnconfigured); }
 ReadStatus ProfileLeader::Read(std::int64_t now_ns, JointStateFrame& frame) {
   DeviceCounters& counters = mutable_counters();
   ++counters.reads;
-  if (now_ns < next_sample_ns_) {
+  if (!started_) {
+    started_ = true;
+    origin_ns_ = now_ns;
+  }
+  // Sample k is due at k / rate: the newest due sample, once (a slow caller skips samples, as with a device). The
+  // index comes from the rate, not from a rounded period, so long runs do not drift; the epsilon keeps a caller
+  // that computes the due time by the same rounding from landing one sample late.
+  const double elapsed_s = static_cast<double>(now_ns - origin_ns_) * 1e-9;
+  const auto k = static_cast<std::int64_t>(std::floor(elapsed_s * config_.rate_hz + 1e-6));
+  if (k < next_sample_) {
     ++counters.failed_reads;
     return ReadStatus::kNoData;
   }
-  // The latest sample time at or before now: a slow loop skips samples, as it would with a real device.
-  const std::int64_t sample_ns = now_ns - (now_ns - next_sample_ns_) % period_ns_;
-  next_sample_ns_ = sample_ns + period_ns_;
-  const double t_s = static_cast<double>(sample_ns) * 1e-9;
-  frame.device_id = config_.device_id;
-  frame.sample_time_ns = sample_ns;
+  next_sample_ = k + 1;
+  const double t_s = static_cast<double>(k) / config_.rate_hz;
+  frame.device_id.assign(config_.device_id);
+  frame.sample_time_ns = origin_ns_ + std::llround(t_s * 1e9);
   frame.arrival_time_ns = now_ns;
   frame.joints.resize(config_.joint_names.size());
   for (std::size_t i = 0; i < config_.joint_names.size(); ++i) {

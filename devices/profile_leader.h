@@ -1,7 +1,8 @@
 #pragma once
 
-// ProfileLeader: a synthetic SO-101 leader that follows a test profile, so the closed loop can be driven without a
-// device or a recording (issue 4). Sampled at its own rate on the loop's clock, like a real device.
+// ProfileLeader: a synthetic SO-101 leader that follows a test profile, so the closed loop and `teleopbench record`
+// can run without a device or a recording. Sampled at its own rate on the caller's clock, like a real device; the
+// first Read after Activate is t = 0.
 //
 // Profiles, for joint i of the first five (the arm) and the gripper (the sixth joint), t in seconds:
 //   upstream  Isaac Teleop's synthetic leader, frame counter f = floor(t * rate):
@@ -52,15 +53,17 @@ class ProfileLeader final : public LeaderDevice {
   const std::string& device_id() const override { return config_.device_id; }
   void Open() override;
   void Activate() override;
-  /// A new sample when a sample time has passed since the last one (kOk), else kNoData.
+  /// The newest sample due at `now_ns` (kOk), or kNoData if it was already returned. A slow caller skips samples,
+  /// as it would with a real device. sample_time_ns is the sample's due time; arrival_time_ns is now_ns.
   ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame) override;
   void Deactivate() override;
   void Close() override;
 
  private:
   ProfileLeaderConfig config_;
-  std::int64_t period_ns_;
-  std::int64_t next_sample_ns_ = 0;
+  bool started_ = false;
+  std::int64_t origin_ns_ = 0;    // the caller's clock at t = 0
+  std::int64_t next_sample_ = 0;  // index of the first sample not returned yet
 };
 
 }  // namespace tb::devices

@@ -42,6 +42,9 @@ tb_add_test(pipeline_tests
 add_test(NAME cli_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_smoke PROPERTIES LABELS cli)
+add_test(NAME run_smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(run_smoke PROPERTIES LABELS cli)
 
 # Layering: retarget/ and devices/ never include MuJoCo or GL (design guide §6.1).
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})

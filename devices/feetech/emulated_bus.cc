@@ -1,5 +1,7 @@
 #include "devices/feetech/emulated_bus.h"
 
+#include "devices/profile_leader.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/eventfd.h>
@@ -114,10 +116,12 @@ JointTrace LoadJointTraceCsv(const std::string& path) {
 }
 
 std::array<double, kSo101Joints> SyntheticLeaderJoints(std::int64_t frame) {
+  static const devices::ProfileLeaderConfig kUpstream{.profile = devices::LeaderProfile::kUpstream,
+                                                      .rate_hz = kSyntheticRateHz};
+  const double t_s = static_cast<double>(frame) / kSyntheticRateHz;
   std::array<double, kSo101Joints> joints{};
-  const double phase = 2.0 * std::numbers::pi * static_cast<double>(frame) / kSyntheticRateHz;
-  for (std::size_t i = 0; i < kGripperIndex; ++i) joints[i] = 0.6 * std::sin(phase + 0.5 * static_cast<double>(i));
-  joints[kGripperIndex] = 100.0 * 0.5 * (1.0 + std::sin(phase));
+  for (std::size_t i = 0; i < kSo101Joints; ++i) joints[i] = devices::ProfileValue(kUpstream, i, t_s);
+  joints[kGripperIndex] *= 100.0;  // the trace convention: the gripper in percent
   return joints;
 }
 

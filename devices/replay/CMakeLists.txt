@@ -1,8 +1,7 @@
-# tb::replay -- joint traces (CSV import/export, MCAP import), the trace replay device and the synthetic leader.
+# tb::replay -- joint traces (CSV import/export, MCAP import) and the trace replay device (the synthetic leader is devices/profile_leader).
 add_library(tb_replay
   csv_trace.cc
   joint_trace.cc
-  synthetic_leader.cc
   trace_replay.cc
 )
 add_library(tb::replay ALIAS tb_replay)

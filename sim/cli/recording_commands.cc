@@ -15,7 +15,7 @@
 #include "devices/mcap/joint_state_recorder.h"
 #include "devices/mcap/mcap_reader.h"
 #include "devices/replay/csv_trace.h"
-#include "devices/replay/synthetic_leader.h"
+#include "devices/profile_leader.h"
 #include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
 #if TB_RECORD_WITH_FEETECH
@@ -41,7 +41,12 @@ std::int64_t MonotonicNs() {
 
 std::unique_ptr<devices::LeaderDevice> MakeDevice(const RecordOptions& options) {
   const std::string& spec = options.device;
-  if (spec == "synthetic") return std::make_unique<devices::SyntheticLeader>();
+  if (spec == "synthetic") return std::make_unique<devices::ProfileLeader>(devices::ProfileLeaderConfig{});
+  if (spec.rfind("synthetic:", 0) == 0) {
+    devices::ProfileLeaderConfig config;
+    config.profile = devices::ParseLeaderProfile(spec.substr(std::string_view("synthetic:").size()));
+    return std::make_unique<devices::ProfileLeader>(config);
+  }
   const std::size_t colon = spec.find(':');
   const std::string kind = spec.substr(0, colon);
   const std::string argument = colon == std::string::npos ? std::string() : spec.substr(colon + 1);

@@ -13,7 +13,7 @@
 #include "devices/mcap/mcap_reader.h"
 #include "devices/replay/csv_trace.h"
 #include "devices/replay/joint_trace.h"
-#include "devices/replay/synthetic_leader.h"
+#include "devices/profile_leader.h"
 #include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
 #include "tests/devices_mcap/mcap_test_util.h"
@@ -222,7 +222,7 @@ TEST(TraceReplayTest, ReplaysFilesAndReportsErrors) {
 }
 
 TEST(SyntheticLeaderTest, UpstreamSignalAt90Hz) {
-  SyntheticLeader leader;
+  ProfileLeader leader(ProfileLeaderConfig{});
   leader.Open();
   leader.Activate();
   JointStateFrame frame;

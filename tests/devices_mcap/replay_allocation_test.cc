@@ -1,9 +1,11 @@
 // The replay and recording per-frame paths do not allocate once warmed up (design guide §6.2).
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "devices/mcap/joint_state_codec.h"
-#include "devices/replay/synthetic_leader.h"
+#include "devices/profile_leader.h"
 #include "devices/replay/trace_replay.h"
 #include "tests/support/counting_allocator.h"
 
@@ -12,10 +14,13 @@ namespace {
 
 TEST(ReplayAllocationTest, ReadDoesNotAllocateAfterWarmUp) {
   JointTrace trace;
+  ProfileLeader source(ProfileLeaderConfig{});
+  source.Open();
+  source.Activate();
   for (int f = 0; f < 200; ++f) {
     JointStateFrame frame;
+    source.Read(std::llround(f * 1e9 / 90.0), frame);
     frame.device_id = "so101_leader_with_a_long_device_id";  // beyond the small-string buffer
-    SyntheticLeader::FillFrame(f, frame);
     frame.sample_time_ns = f * 10'000'000LL;
     trace.frames.push_back(frame);
   }
@@ -31,7 +36,7 @@ TEST(ReplayAllocationTest, ReadDoesNotAllocateAfterWarmUp) {
 }
 
 TEST(ReplayAllocationTest, SyntheticReadAndEncodeDoNotAllocate) {
-  SyntheticLeader leader;
+  ProfileLeader leader(ProfileLeaderConfig{});
   leader.Open();
   leader.Activate();
   mcap::JointStateEncoder encoder;

@@ -1,3 +1,3 @@
 tb_add_test(loop_tests
-  SOURCES faults_test.cc profile_leader_test.cc
-  LIBS tb::loop tb::devices)
+  SOURCES closed_loop_test.cc faults_test.cc profile_leader_test.cc
+  LIBS tb::loop tb::devices tb::pipeline)

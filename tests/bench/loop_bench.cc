@@ -1,0 +1,103 @@
+// teleopbench_bench: closed-loop ticks per second against a bare mj_step loop on the same model, in the same run.
+//
+// Both sides load scenes/so101_follower.xml with the kp998 preset and step it `substeps` times per control tick
+// (the loop's own figure: round(control period / timestep) = 5 at 100 Hz and 2 ms).
+//   BM_ClosedLoopTick   a whole ClosedLoop::Run() of kTicks ticks: the upstream ProfileLeader, the
+//                       so101_follower_joint.yaml graph, the joint action, the ghost, the physics and the recorder
+//   BM_BareMjStepTick   kTicks ticks of: a sinusoidal ctrl written straight into mjData, then `substeps` sim::Step
+// Both report ticks_per_s. Target (issue 4): ClosedLoopTick's rate >= 0.95 x BareMjStepTick's; the README takes
+// the ratio of the two medians of --benchmark_repetitions.
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <span>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "devices/profile_leader.h"
+#include "retarget/pipeline/pipeline_file.h"
+#include "sim/loop/closed_loop.h"
+#include "sim/mujoco/model.h"
+#include "tests/support/counting_allocator.h"
+
+namespace tb::loop {
+namespace {
+
+constexpr std::int64_t kTicks = 1000;
+constexpr double kControlRateHz = 100.0;
+// floor(duration * rate) + 1 ticks: a duration just under kTicks periods gives exactly kTicks ticks.
+constexpr double kDurationS = (static_cast<double>(kTicks) - 0.5) / kControlRateHz;
+
+std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
+
+sim::Model LoadFollower() {
+  return sim::Model::FromFile(Repo("scenes/so101_follower.xml"), sim::LoadOptions{"kp998"});
+}
+
+void SetTicksPerSecond(benchmark::State& state) {
+  state.counters["ticks_per_s"] =
+      benchmark::Counter(static_cast<double>(kTicks), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_ClosedLoopTick(benchmark::State& state) {
+  const sim::Model model = LoadFollower();
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo("scenes/pipelines/so101_follower_joint.yaml"));
+  devices::ProfileLeader leader(devices::ProfileLeaderConfig{.duration_s = kDurationS});
+  ClosedLoopConfig config;
+  config.duration_s = kDurationS;
+  config.control_rate_hz = kControlRateHz;
+  std::int64_t substeps = 0;
+  long allocations = 0;
+  for (auto _ : state) {
+    // A fresh loop per iteration, untimed: Run() does not rewind its fault links, so a loop runs once. The device
+    // is deactivated so that Run() activates it again, which restarts its profile at t = 0.
+    state.PauseTiming();
+    if (leader.state() == devices::LifecycleState::kActive) leader.Deactivate();
+    auto loop = std::make_unique<ClosedLoop>(config, leader, graph, model);
+    state.ResumeTiming();
+    const long before = tb::testing::AllocationCount();
+    loop->Run();
+    allocations += tb::testing::AllocationCount() - before;
+    state.PauseTiming();
+    if (loop->stats().ticks != kTicks) state.SkipWithError("the loop ran an unexpected number of ticks");
+    substeps = loop->stats().substeps;
+    loop.reset();
+    state.ResumeTiming();
+  }
+  SetTicksPerSecond(state);
+  state.counters["substeps"] = static_cast<double>(substeps);
+  // Heap allocations inside Run() (set-up and ticks), per run.
+  state.counters["allocs_per_run"] =
+      benchmark::Counter(static_cast<double>(allocations), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_ClosedLoopTick)->Unit(benchmark::kMillisecond);
+
+void BM_BareMjStepTick(benchmark::State& state) {
+  const sim::Model model = LoadFollower();
+  sim::Data data(model);
+  const int substeps = std::max(1, static_cast<int>(std::lround(1.0 / kControlRateHz / model.timestep())));
+  constexpr double kAmplitude = 0.6;  // rad, as the upstream leader
+  constexpr double kFrequencyHz = 1.0;
+  const std::string keyframe = model.FindId("key", "home") ? "home" : "";
+  for (auto _ : state) {
+    sim::Reset(model, data, keyframe);  // as ClosedLoop::Run() starts
+    for (std::int64_t k = 0; k < kTicks; ++k) {
+      const double t = static_cast<double>(k) / kControlRateHz;
+      std::span<double> ctrl = data.ctrl();
+      for (std::size_t i = 0; i < ctrl.size(); ++i) {
+        ctrl[i] = kAmplitude * std::sin(2.0 * std::numbers::pi * kFrequencyHz * t + 0.5 * static_cast<double>(i));
+      }
+      for (int s = 0; s < substeps; ++s) sim::Step(model, data);
+    }
+    benchmark::DoNotOptimize(data.qpos().data());
+  }
+  SetTicksPerSecond(state);
+  state.counters["substeps"] = static_cast<double>(substeps);
+}
+BENCHMARK(BM_BareMjStepTick)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace tb::loop
