@@ -7,7 +7,7 @@ set -euo pipefail
 seconds="${1:-5}"
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${TB_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-targets=(feetech_parser_fuzz)
+targets=(feetech_parser_fuzz mcap_reader_fuzz)
 
 mkdir -p "$build"
 CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTB_BUILD_BENCHMARKS=OFF \

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The README's main-job command: installs the dependencies, builds the Release teleopbench CLI (build/), and retargets
-# the real SO-101 "startled" leader recording through the joint-mirror pipeline into out/.
+# The README's main-job command: installs the dependencies, builds the Release teleopbench CLI (build/), and runs the
+# closed loop: the real SO-101 "startled" leader recording drives the MuJoCo follower, scored into out/.
 #
 # Usage:
 #   scripts/run.sh                 the default job below
@@ -29,12 +29,16 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j2 --target teleopbench
 teleopbench=$repo/build/sim/teleopbench
 
+default_job=0
 if [ $# -eq 0 ]; then
-  out=out/so101_bipu_startled.actions.jsonl
-  set -- retarget \
-    --pipeline scenes/pipelines/so101_joint_mirror.yaml \
-    --frames recordings/so101_bipu_startled.frames.jsonl \
-    --out "$out"
+  # The default job: the closed loop. A real, hand-made SO-101 leader recording drives the MuJoCo follower through
+  # the joint-mirror pipeline; the run is scored into out/so101_bipu_startled/{report.json,timeseries.csv}.
+  default_job=1
+  out=""
+  set -- run \
+    --stream recordings/so101_bipu_startled.csv \
+    --duration 10 \
+    --out out/so101_bipu_startled
 else
   cd "$caller_dir"
   # Find --out in the caller's arguments so we can show the result too; without it, the CLI's stdout is the result.
@@ -58,7 +62,11 @@ banner "teleopbench"
 echo "+ build/sim/teleopbench $*"
 "$teleopbench" "$@"
 
-if [ -n "$out" ]; then
+if [ "$default_job" -eq 1 ]; then
+  banner "result"
+  echo "report: $(realpath out/so101_bipu_startled/report.json)"
+  echo "series: $(realpath out/so101_bipu_startled/timeseries.csv) ($(($(wc -l <out/so101_bipu_startled/timeseries.csv) - 1)) ticks)"
+elif [ -n "$out" ]; then
   banner "result"
   echo "actions written to: $(realpath "$out") ($(wc -l <"$out") lines)"
   echo "first 2 lines:"

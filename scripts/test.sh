@@ -4,24 +4,28 @@
 #   2. Debug with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/), which catches the memory and UB bugs a
 #      Release run hides. Benchmarks are off there: sanitized timings mean nothing and they only cost build time.
 #
-# Usage: scripts/test.sh [--no-asan] [--no-setup]
+# Usage: scripts/test.sh [--no-asan] [--no-setup] [--no-fuzz]
 #   --no-asan   skip the sanitizer pass (quick local iteration)
 #   --no-setup  skip scripts/setup.sh (no apt-get; the packages are already there or you manage them yourself)
+#   --no-fuzz   skip the short libFuzzer run (scripts/fuzz.sh)
 # Exits non-zero on the first failure and names the step that failed.
 set -euo pipefail
 
 usage() {
-  echo "usage: scripts/test.sh [--no-asan] [--no-setup]"
+  echo "usage: scripts/test.sh [--no-asan] [--no-setup] [--no-fuzz]"
   echo "  --no-asan   skip the ASan/UBSan pass"
   echo "  --no-setup  skip scripts/setup.sh"
+  echo "  --no-fuzz   skip the short libFuzzer run"
 }
 
 run_setup=1
 run_asan=1
+run_fuzz=1
 for arg in "$@"; do
   case $arg in
     --no-asan) run_asan=0 ;;
     --no-setup) run_setup=0 ;;
+    --no-fuzz) run_fuzz=0 ;;
     -h | --help)
       usage
       exit 0
@@ -97,7 +101,16 @@ else
   banner "ASan+UBSan: skipped (--no-asan)"
 fi
 
+if [ "$run_fuzz" -eq 1 ]; then
+  # A short libFuzzer run of the Feetech parser and the MCAP reader (a longer one: scripts/fuzz.sh 600).
+  banner "libFuzzer: short run (build-fuzz/)"
+  scripts/fuzz.sh 5
+else
+  banner "libFuzzer: skipped (--no-fuzz)"
+fi
+
 step="done"
 passes="Release"
 if [ "$run_asan" -eq 1 ]; then passes+=" + ASan/UBSan"; fi
+if [ "$run_fuzz" -eq 1 ]; then passes+=" + fuzz"; fi
 printf '\ntest.sh: all passed (%s)\n' "$passes"
