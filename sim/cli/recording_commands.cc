@@ -258,7 +258,7 @@ void AddRecordingCommands(CLI::App& app) {
   auto record_options = std::make_shared<RecordOptions>();
   CLI::App* record = app.add_subcommand("record", "Record a leader device to MCAP (Isaac Teleop's joint-state layout)");
   record->add_option("--device", record_options->device,
-                     "synthetic | csv:FILE | mcap:FILE | so101:PORT | emulated")
+                     "synthetic[:upstream|step|chirp|sweep] | csv:FILE | mcap:FILE | so101:PORT | emulated")
       ->capture_default_str();
   record->add_option("--out", record_options->out, "output .mcap file")->required();
   record->add_option("--duration", record_options->duration_s, "seconds to record")->capture_default_str();
