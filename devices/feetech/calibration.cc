@@ -18,6 +18,7 @@
 
 #include "devices/feetech/bus.h"
 #include "devices/feetech/protocol.h"
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 
 namespace tb::feetech {
@@ -115,26 +116,7 @@ std::string CalibrationToJson(const Calibration& calibration) {
 }
 
 void SaveCalibrationFile(const Calibration& calibration, const std::string& path) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path temporary =
-      target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    TB_THROW_UNLESS(out.good(), "SaveCalibrationFile(): cannot write '", temporary.string(), "': ",
-                    std::strerror(errno));
-    out << CalibrationToJson(calibration);
-    out.flush();
-    if (!out.good()) {
-      std::filesystem::remove(temporary);
-      TB_THROW("SaveCalibrationFile(): cannot write '", temporary.string(), "'");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, target, ec);
-  if (ec) {
-    std::filesystem::remove(temporary);
-    TB_THROW("SaveCalibrationFile(): cannot rename into '", path, "': ", ec.message());
-  }
+  WriteFileAtomically(path, CalibrationToJson(calibration), "SaveCalibrationFile()");
 }
 
 Calibration RunCalibrationFlow(FeetechBus& bus, const CalibrationFlowConfig& config, const CalibrationUser& user,

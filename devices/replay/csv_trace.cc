@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 
 namespace tb::devices {
@@ -115,7 +116,7 @@ void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTra
     }
     text += "\n";
   }
-  const std::string temporary = internal::TemporaryPathFor(path);
+  const std::string temporary = TemporaryPathFor(path).string();
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     TB_THROW_UNLESS(out.good(), "SaveCsvTrace(): cannot create '", temporary, "'");
@@ -126,7 +127,7 @@ void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTra
       TB_THROW("SaveCsvTrace(): cannot write '", temporary, "'");
     }
   }
-  internal::CommitTemporary(temporary, path);
+  CommitTemporaryFile(temporary, path, "SaveCsvTrace()");
 }
 
 }  // namespace tb::devices

@@ -12,6 +12,7 @@
 #include "devices/mcap/joint_state_recorder.h"
 #include "devices/mcap/mcap_reader.h"
 #include "devices/replay/csv_trace.h"
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 
 namespace tb::devices {
@@ -75,26 +76,8 @@ JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& option
   return trace;
 }
 
-namespace internal {
-
-std::string TemporaryPathFor(const std::string& path) {
-  const std::filesystem::path target(path);
-  const std::string name = "." + target.filename().string() + ".tmp." + std::to_string(::getpid());
-  return (target.parent_path() / name).string();
-}
-
-void CommitTemporary(const std::string& temporary, const std::string& path) {
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int error = errno;
-    std::remove(temporary.c_str());
-    TB_THROW("cannot rename '", temporary, "' to '", path, "': ", std::strerror(error));
-  }
-}
-
-}  // namespace internal
-
 void SaveMcapTrace(const JointTrace& trace, const std::string& path, const McapTraceWriteOptions& options) {
-  const std::string temporary = internal::TemporaryPathFor(path);
+  const std::string temporary = TemporaryPathFor(path).string();
   try {
     mcap::JointStateRecorderOptions recorder_options;
     recorder_options.source = options.source;
@@ -106,7 +89,7 @@ void SaveMcapTrace(const JointTrace& trace, const std::string& path, const McapT
     std::remove(temporary.c_str());
     throw;
   }
-  internal::CommitTemporary(temporary, path);
+  CommitTemporaryFile(temporary, path, "SaveMcapTrace()");
 }
 
 JointTrace LoadTrace(const std::string& path) {

@@ -38,11 +38,4 @@ void SaveMcapTrace(const JointTrace& trace, const std::string& path, const McapT
 /// Loads a trace from `path`, choosing the format by extension (.mcap, else CSV with default options).
 JointTrace LoadTrace(const std::string& path);
 
-namespace internal {
-/// Renames `temporary` onto `path`, or removes it and throws. Shared by the atomic writers.
-void CommitTemporary(const std::string& temporary, const std::string& path);
-/// A temporary name beside `path` (same directory, so the rename is atomic).
-std::string TemporaryPathFor(const std::string& path);
-}  // namespace internal
-
 }  // namespace tb::devices

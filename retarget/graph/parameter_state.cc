@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 
 namespace tb::retarget {
@@ -165,17 +166,6 @@ std::optional<ParameterValue> FromJson(const Json& item) {
     values.push_back(element.get<double>());
   }
   return ParameterValue(std::move(values));
-}
-
-// A name for the temporary file next to `path`: in the same directory, so the final rename stays on one file system
-// and is atomic; unique, so that concurrent saves (threads or processes) never write into each other's file.
-std::filesystem::path TemporaryPathFor(const std::filesystem::path& path) {
-  static std::atomic<std::uint64_t> counter{0};
-  const std::string suffix =
-      std::to_string(std::random_device{}()) + "-" + std::to_string(counter.fetch_add(1, std::memory_order_relaxed));
-  std::filesystem::path temporary = path;
-  temporary.replace_filename("." + path.filename().string() + ".tmp-" + suffix);
-  return temporary;
 }
 
 }  // namespace
@@ -370,30 +360,7 @@ void ParameterState::SaveToFile(const std::filesystem::path& path) const {
   }
   const std::string text = document.dump(2) + "\n";
 
-  std::error_code error;
-  const std::filesystem::path parent = path.parent_path();
-  if (!parent.empty()) {
-    std::filesystem::create_directories(parent, error);
-    TB_THROW_UNLESS(!error, where, ": cannot create the directory ", parent.string(), ": ", error.message());
-  }
-  // Write a temporary file and rename it into place, so that a reader (or a crash) never sees a half-written file.
-  const std::filesystem::path temporary = TemporaryPathFor(path);
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    TB_THROW_UNLESS(out.is_open(), where, ": cannot create the temporary file ", temporary.string());
-    out << text;
-    out.close();
-    if (out.fail()) {
-      std::filesystem::remove(temporary, error);
-      TB_THROW(where, ": cannot write the temporary file ", temporary.string());
-    }
-  }
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    const std::string reason = error.message();
-    std::filesystem::remove(temporary, error);
-    TB_THROW(where, ": cannot rename ", temporary.string(), " into place: ", reason);
-  }
+  WriteFileAtomically(path, text, where);
 }
 
 void ParameterState::LoadFromFile(const std::filesystem::path& path) {

@@ -4,11 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
-#include <system_error>
-#include <unistd.h>
 
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 #include "sim/mujoco/model.h"
 
@@ -123,30 +121,6 @@ json StatsToJson(const ClosedLoopStats& s) {
           {"mujoco_warnings", warnings}};
 }
 
-// Writes `text` to `path` through a temporary file in the same directory.
-void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path temporary =
-      path.parent_path() / ("." + path.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    TB_THROW_UNLESS(out.good(), "WriteRunOutputs(): cannot write '", temporary.string(), "'");
-    out << text;
-    out.flush();
-    if (!out.good()) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      TB_THROW("WriteRunOutputs(): writing '", temporary.string(), "' failed");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    TB_THROW("WriteRunOutputs(): cannot rename '", temporary.string(), "' to '", path.string(), "': ", error.message());
-  }
-}
-
 std::string TimeseriesCsv(const ClosedLoop& loop) {
   const scoring::Recorder& recorder = loop.recorder();
   const std::vector<std::string>& joints = loop.scored_joints();
@@ -218,8 +192,8 @@ void WriteRunOutputs(const std::filesystem::path& directory, const RunDescriptio
                            {"ticks_per_second", loop.stats().wall_time_s > 0
                                                     ? static_cast<double>(loop.stats().ticks) / loop.stats().wall_time_s
                                                     : 0.0}};
-  WriteAtomically(directory / "report.json", report.dump(2) + "\n");
-  WriteAtomically(directory / "timeseries.csv", TimeseriesCsv(loop));
+  WriteFileAtomically(directory / "report.json", report.dump(2) + "\n", "WriteRunOutputs()");
+  WriteFileAtomically(directory / "timeseries.csv", TimeseriesCsv(loop), "WriteRunOutputs()");
 }
 
 std::string FormatSummary(const ClosedLoop& loop, const scoring::RunScores& scores) {

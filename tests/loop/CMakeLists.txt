@@ -1,3 +1,8 @@
 tb_add_test(loop_tests
   SOURCES closed_loop_test.cc faults_test.cc profile_leader_test.cc
   LIBS tb::loop tb::devices tb::pipeline)
+
+# Its own executable: it links the allocation counter, which replaces operator new.
+tb_add_test(loop_allocation_tests
+  SOURCES loop_allocation_test.cc
+  LIBS tb::loop tb::pipeline tb_allocation_counter)

@@ -1,0 +1,77 @@
+// ClosedLoop::Run() makes no heap allocation per tick (issue 4). Its own executable: it links the allocation
+// counter, which replaces operator new and wraps malloc.
+//
+// A loop runs once (Run() does not rewind its fault links, so a second Run() is not the same run), so the test
+// compares the allocations of whole Run() calls on fresh loops of different lengths: a per-tick allocation shows up
+// as a count that grows with the ticks; what does not grow is Run()'s set-up, asserted separately.
+
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "devices/profile_leader.h"
+#include "retarget/pipeline/pipeline_file.h"
+#include "sim/loop/closed_loop.h"
+#include "sim/mujoco/model.h"
+#include "tests/support/counting_allocator.h"
+
+namespace tb::loop {
+namespace {
+
+std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
+
+struct Setup {
+  std::string pipeline = "scenes/pipelines/so101_follower_joint.yaml";
+  ActionMode mode = ActionMode::kJoint;
+  bool faults = false;
+};
+
+// The allocations of one Run() of a freshly built loop of `duration_s`.
+long RunAllocations(const Setup& setup, double duration_s) {
+  const sim::Model model = sim::Model::FromFile(Repo("scenes/so101_follower.xml"), sim::LoadOptions{"kp998"});
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo(setup.pipeline));
+  devices::ProfileLeader leader(devices::ProfileLeaderConfig{
+      .profile = devices::LeaderProfile::kChirp, .amplitude = 0.1, .duration_s = duration_s});
+  ClosedLoopConfig config;
+  config.duration_s = duration_s;
+  config.action_mode = setup.mode;
+  if (setup.faults) {
+    config.device_faults = {.delay_s = 0.05, .jitter_s = 0.01, .dropout_probability = 0.1, .noise_stddev = 1e-3,
+                            .offsets = {{"elbow_flex", 0.1}}, .sign_flips = {"wrist_roll"}, .seed = 3};
+    config.actuator_faults = {.delay_s = 0.02, .dropout_probability = 0.05, .seed = 4};
+  }
+  ClosedLoop loop(config, leader, graph, model);
+  const long count = tb::testing::CountAllocations([&] { loop.Run(); });
+  EXPECT_EQ(loop.stats().ticks, static_cast<std::int64_t>(duration_s * 100.0) + 1);
+  return count;
+}
+
+// Run()'s fixed allocations, measured: exactly one, the device's first Read() into the loop's JointStateFrame,
+// which the loop does not size beforehand (ClosedLoop::device_frame_, read at closed_loop.cc:193; the
+// ProfileLeader fills its joints vector on the first sample). Device Open/Activate, sim::Reset and the recorder's
+// Clear allocate nothing. Presizing device_frame_ in the constructor would bring this to 0.
+constexpr long kKnownSetUpAllocations = 1;
+
+constexpr double kShortS = 1.0;
+constexpr double kLongS = 5.0;  // 400 more ticks than the short run
+
+void ExpectNoPerTickAllocation(const Setup& setup) {
+  RunAllocations(setup, kShortS);  // warm-up: whatever a first run in the process initialises lazily
+  const long short_run = RunAllocations(setup, kShortS);
+  const long long_run = RunAllocations(setup, kLongS);
+  EXPECT_EQ(long_run, short_run) << "allocations grow with the ticks";
+  EXPECT_LE(short_run, kKnownSetUpAllocations) << "Run()'s set-up allocates more than its first device read";
+}
+
+TEST(LoopAllocationTest, JointModeRunDoesNotAllocatePerTick) { ExpectNoPerTickAllocation({}); }
+
+TEST(LoopAllocationTest, JointModeWithEveryFaultDoesNotAllocatePerTick) {
+  ExpectNoPerTickAllocation({.faults = true});
+}
+
+TEST(LoopAllocationTest, TaskModeRunDoesNotAllocatePerTick) {
+  ExpectNoPerTickAllocation({.pipeline = "scenes/pipelines/so101_follower_task.yaml", .mode = ActionMode::kTask});
+}
+
+}  // namespace
+}  // namespace tb::loop
