@@ -14,9 +14,14 @@
   (TRS so101_new_calib.xml after PR #141: kp 998.22, forcerange ±3.35 N·m, kv 2.731 folded into joint damping
   0.6 + 2.731 = 3.331 because MuJoCo 2.2.2 has no kv). The gain presets the loader can apply after compiling are
   declared below as custom numerics "gain_preset:<name>" = [kp, force limit (N·m), joint damping (N·m·s/rad),
-  armature (kg·m²), frictionloss (N·m)]:
-    kp998  - 998.22, 3.35, 3.331, 0.028, 0.052  (TRS after #141, kv folded into damping)
-    kp17.8 - 17.8,   3.35, 0.6,   0.028, 0.052  (TRS before #141, ac69024c; joints_properties.xml)
+  armature (kg·m²), frictionloss (N·m), optionally kv (N·m·s/rad, inside the actuator)]:
+    kp998    - 998.22, 3.35, 3.331, 0.028, 0.052         (TRS after #141, kv folded into damping)
+    kp998_kv - 998.22, 3.35, 0.6,   0.028, 0.052, 2.731  (TRS after #141 as TRS writes it: kv in the actuator)
+    kp17.8   - 17.8,   3.35, 0.6,   0.028, 0.052         (TRS before #141, ac69024c; joints_properties.xml)
+  Folding kv into joint damping keeps the damping force outside the ±3.35 N·m force range, so under kp998 the
+  follower cannot move faster than about 3.35 / 3.331 ≈ 1 rad/s. With kv inside the actuator (an affine bias
+  -kv·velocity, which MuJoCo 2.2.2 has, though <position kv> it has not) the whole servo torque is limited, as on
+  the real STS3215, and the speed limit is about 3.35 / 0.6 ≈ 5.6 rad/s.
 
   Ghost leader: mocap bodies "ghost_<link>" carrying visual-only copies of the follower geoms (contype = conaffinity
   = 0, geom group 3, 1e-6 kg per geom because MuJoCo refuses massless bodies). Mocap bodies take no part in the
@@ -32,6 +37,7 @@
 
   <custom>
     <numeric name="gain_preset:kp998" data="998.22 3.35 3.331 0.028 0.052"/>
+    <numeric name="gain_preset:kp998_kv" data="998.22 3.35 0.6 0.028 0.052 2.731"/>
     <numeric name="gain_preset:kp17.8" data="17.8 3.35 0.6 0.028 0.052"/>
   </custom>
 

@@ -20,7 +20,10 @@ namespace {
 static_assert(kNumWarningKinds == static_cast<std::size_t>(mjNWARNING), "MuJoCo's warning kinds changed");
 
 constexpr const char* kGainPresetPrefix = "gain_preset:";
-constexpr int kGainPresetSize = 5;  // kp, force limit, damping, armature, frictionloss
+// kp, force limit, damping, armature, frictionloss, and optionally kv: a velocity gain inside the actuator (its
+// affine bias -kv * velocity), so the damping it adds is limited by the force range like the servo's own.
+constexpr int kGainPresetSize = 5;
+constexpr int kGainPresetSizeWithKv = 6;
 
 // Serializes loads: MuJoCo's compiler swaps the global error/warning handlers while it runs.
 std::mutex& LoadMutex() {
@@ -159,12 +162,14 @@ void Model::ApplyGainPreset(const std::string& name) {
   const int id = mj_name2id(m, mjOBJ_NUMERIC, full_name.c_str());
   TB_THROW_UNLESS(id >= 0, "sim::Model::FromFile(): '", source_, "' declares no gain preset '", name,
                   "'; it declares ", FormatNameList(GainPresetNames()));
-  TB_THROW_UNLESS(m->numeric_size[id] == kGainPresetSize, "sim::Model::FromFile(): gain preset '", name, "' in '",
-                  source_, "' has ", m->numeric_size[id], " values; expected ", kGainPresetSize,
-                  " [kp, force limit, damping, armature, frictionloss]");
+  TB_THROW_UNLESS(m->numeric_size[id] == kGainPresetSize || m->numeric_size[id] == kGainPresetSizeWithKv,
+                  "sim::Model::FromFile(): gain preset '", name, "' in '", source_, "' has ", m->numeric_size[id],
+                  " values; expected ", kGainPresetSize, " [kp, force limit, damping, armature, frictionloss] or ",
+                  kGainPresetSizeWithKv, " (the same and kv)");
   const mjtNum* values = m->numeric_data + m->numeric_adr[id];
   const mjtNum kp = values[0], force_limit = values[1], damping = values[2], armature = values[3],
                frictionloss = values[4];
+  const mjtNum kv = m->numeric_size[id] == kGainPresetSizeWithKv ? values[5] : 0.0;
   for (int a = 0; a < m->nu; ++a) {
     // A <position> actuator: fixed gain kp, affine bias -kp * length, on a joint.
     const mjtNum* gain = m->actuator_gainprm + a * mjNGAIN;
@@ -174,6 +179,7 @@ void Model::ApplyGainPreset(const std::string& name) {
     if (!is_position || m->actuator_trntype[a] != mjTRN_JOINT) continue;
     m->actuator_gainprm[a * mjNGAIN] = kp;
     m->actuator_biasprm[a * mjNBIAS + 1] = -kp;
+    m->actuator_biasprm[a * mjNBIAS + 2] = -kv;
     m->actuator_forcelimited[a] = 1;
     m->actuator_forcerange[2 * a] = -force_limit;
     m->actuator_forcerange[2 * a + 1] = force_limit;

@@ -8,6 +8,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include "retarget/core/error.h"
 #include "tests/sim/sim_test_util.h"
@@ -65,7 +66,15 @@ TEST_F(ModelTest, GainPresetsRewriteActuatorsAndJoints) {
   const Model stiff = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998"});
   const Model soft = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp17.8"});
   EXPECT_EQ(stiff.gain_preset(), "kp998");
-  EXPECT_THAT(soft.GainPresetNames(), ::testing::UnorderedElementsAre("kp998", "kp17.8"));
+  EXPECT_THAT(soft.GainPresetNames(), ::testing::UnorderedElementsAre("kp998", "kp998_kv", "kp17.8"));
+  // kp998_kv puts kv inside the force-limited actuator (bias -kv * velocity) and keeps the passive damping at 0.6.
+  const Model with_kv = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998_kv"});
+  const mjModel* m = with_kv.raw();
+  for (int a = 0; a < m->nu; ++a) {
+    EXPECT_DOUBLE_EQ(m->actuator_biasprm[a * mjNBIAS + 2], -2.731) << "actuator " << a;
+    EXPECT_DOUBLE_EQ(m->dof_damping[m->jnt_dofadr[m->actuator_trnid[2 * a]]], 0.6) << "actuator " << a;
+  }
+  EXPECT_DOUBLE_EQ(stiff.raw()->actuator_biasprm[2], 0.0);
   // The details are checked through the scene tests (raw MuJoCo fields); here: an unknown preset lists the known.
   EXPECT_THAT([] { (void)Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp9000"}); },
               ::testing::ThrowsMessage<tb::Error>(
