@@ -10,6 +10,8 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liburdfdom-dev
   # MuJoCo follower (libqhull-dev is needed for Debian's mujoco CMake target to generate)
   libmujoco-dev libqhull-dev
+  # mujoco-testspeed, the outside reference for the closed-loop benchmark
+  libmujoco-samples
   # recording and replay: MCAP chunk compression and the FlatBuffers joint-state schema
   libzstd-dev liblz4-dev flatbuffers-compiler flatbuffers-compiler-dev libflatbuffers-dev
   # tests and benchmarks; libclang-rt-14-dev gives clang's sanitizer and fuzzer runtimes

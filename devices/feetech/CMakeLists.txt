@@ -8,6 +8,7 @@ add_library(tb_feetech
   calibration.cc
   so101_leader.cc
   emulated_bus.cc
+  emulated_leader.cc
 )
 add_library(tb::feetech ALIAS tb_feetech)
 find_package(Threads REQUIRED)

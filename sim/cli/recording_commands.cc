@@ -20,6 +20,7 @@
 #include "retarget/core/error.h"
 #if TB_RECORD_WITH_FEETECH
 #include "devices/feetech/calibration.h"
+#include "devices/feetech/emulated_leader.h"
 #include "devices/feetech/so101_leader.h"
 #endif
 
@@ -68,8 +69,14 @@ std::unique_ptr<devices::LeaderDevice> MakeDevice(const RecordOptions& options) 
 #endif
   }
   if (kind == "emulated") {
-    TB_THROW("record: --device emulated is not available yet; run `teleopbench emulate so101 --link PATH` and "
-             "record with --device so101:PATH");
+#if TB_RECORD_WITH_FEETECH
+    // The real driver reading an in-process emulator over a pty: six servos following upstream's synthetic leader.
+    feetech::EmulatedSo101LeaderConfig config;
+    if (!options.calibration.empty()) config.leader.calibration = feetech::LoadCalibrationFile(options.calibration);
+    return std::make_unique<feetech::EmulatedSo101Leader>(config);
+#else
+    TB_THROW("record: --device emulated is not available in this build (tb::feetech was not built)");
+#endif
   }
   TB_THROW("record: unknown device '", spec, "'; valid: [synthetic, csv:FILE, mcap:FILE, so101:PORT, emulated]");
 }

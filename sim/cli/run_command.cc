@@ -104,8 +104,7 @@ void AddRunCommand(CLI::App& app) {
       ->expected(7);
   command->add_option("--workspace-scale", options->loop.task.workspace_scale, "Task mode: leader -> follower scale")
       ->capture_default_str();
-  command->add_flag("--no-ghost", [options](std::int64_t) { options->loop.pose_ghost = false; },
-                    "Do not pose the ghost leader");
+  command->add_flag("--ghost", options->loop.pose_ghost, "Pose the scene's ghost leader from the leader's joints");
   command->add_option("--out", options->out, "Output directory for report.json and timeseries.csv")
       ->capture_default_str();
   command->callback([options] { RunClosedLoop(*options); });

@@ -132,11 +132,11 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
                                            std::vector<double>(n, 0.0)});
   }
 
+  // The links are made per run (Run); made here once too, so a bad fault config fails at construction.
+  actuator_link_channels_ = action_labels_.empty() ? std::vector<std::string>(action_size, "") : action_labels_;
   device_link_ = std::make_unique<FaultyLink>(config_.device_faults, leader_joints_,
                                               LinkCapacity(config_.device_faults, 1000.0));
-  actuator_link_ = std::make_unique<FaultyLink>(config_.actuator_faults, action_labels_.empty()
-                                                                             ? std::vector<std::string>(action_size, "")
-                                                                             : action_labels_,
+  actuator_link_ = std::make_unique<FaultyLink>(config_.actuator_faults, actuator_link_channels_,
                                                 LinkCapacity(config_.actuator_faults, config_.control_rate_hz));
 
   const std::int64_t ticks = static_cast<std::int64_t>(std::floor(config_.duration_s * config_.control_rate_hz)) + 1;
@@ -161,6 +161,10 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
   follower_.assign(scored_joints_.size(), 0.0);
   leader_scored_.assign(scored_joints_.size(), 0.0);
   ik_q_.assign(site_->num_joints(), 0.0);
+  // The device writes its frame in place: sized with the leader's names now, its first read does not allocate.
+  device_frame_.joints.resize(leader_joints_.size());
+  for (std::size_t i = 0; i < leader_joints_.size(); ++i) device_frame_.joints[i].name = leader_joints_[i];
+  device_frame_.device_id = device_.device_id();
   // The graph's device frame keeps the leader's joint names; each tick only rewrites positions and flags.
   JointStateFrame& frame = graph_.leaf_input(leaf_).mutable_joint_state(0);
   frame.device_id = device_.device_id();
@@ -172,8 +176,17 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
 ClosedLoop::~ClosedLoop() = default;
 
 void ClosedLoop::Run() {
+  // Every run starts afresh: the device restarts its stream (re-activated), the links are new (with their seeds),
+  // and the graph is reset on the first tick.
   if (device_.state() == devices::LifecycleState::kUnconfigured) device_.Open();
-  if (device_.state() == devices::LifecycleState::kInactive) device_.Activate();
+  if (device_.state() == devices::LifecycleState::kActive) device_.Deactivate();
+  device_.Activate();
+  device_link_ = std::make_unique<FaultyLink>(config_.device_faults, leader_joints_,
+                                              LinkCapacity(config_.device_faults, 1000.0));
+  actuator_link_ = std::make_unique<FaultyLink>(config_.actuator_faults, actuator_link_channels_,
+                                                LinkCapacity(config_.actuator_faults, config_.control_rate_hz));
+  std::fill(leader_values_.begin(), leader_values_.end(), 0.0);
+  has_ee_target_ = false;
   sim::Reset(model_, data_, model_.FindId("key", "home") ? "home" : "");
   if (task_action_) task_action_->Seed(data_);
   recorder_->Clear();

@@ -49,7 +49,9 @@ struct ClosedLoopConfig {
   std::string leader_input = "deviceio_joint_state";
   FaultConfig device_faults;         ///< between the device and the graph
   FaultConfig actuator_faults;       ///< between the graph and the actuators
-  bool pose_ghost = true;            ///< pose the scene's ghost leader (if it has one) from the leader's joints
+  /// Pose the scene's ghost leader (if it has one) from the leader's joints, for a video overlay. Off by default:
+  /// nothing renders it yet, and it costs about 1% of a tick.
+  bool pose_ghost = false;
   /// Joints whose units differ between leader and follower (e.g. a gripper in [0, 1] vs rad): scored per joint
   /// but left out of the aggregate.
   std::vector<std::string> unaggregated_joints = {"gripper"};
@@ -84,8 +86,9 @@ class ClosedLoop {
   ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, retarget::Graph& graph, const sim::Model& model);
   ~ClosedLoop();
 
-  /// Runs the whole duration from the model's initial state (keyframe "home" if the scene has one).
-  /// Opens and activates the device if needed.
+  /// Runs the whole duration from the model's initial state (keyframe "home" if the scene has one). Opens the
+  /// device if needed and (re-)activates it, so that every run replays its stream from the start; the fault links
+  /// restart from their seeds. Device counters in stats() are the device's lifetime counters.
   void Run();
 
   const ClosedLoopConfig& config() const { return config_; }
@@ -113,6 +116,7 @@ class ClosedLoop {
   std::unique_ptr<Ghost> ghost_;
   std::unique_ptr<FaultyLink> device_link_;
   std::unique_ptr<FaultyLink> actuator_link_;
+  std::vector<std::string> actuator_link_channels_;
   std::unique_ptr<scoring::Recorder> recorder_;
   std::vector<std::string> leader_joints_;  // device joints, in the order of the device link
   std::vector<std::string> scored_joints_;
