@@ -38,4 +38,11 @@ if kill -0 "$emulator_pid" 2>/dev/null; then echo "FAIL: the emulator did not st
 wait "$emulator_pid" || { echo "FAIL: the emulator exited with an error"; cat "$dir/emulate.log"; exit 1; }
 emulator_pid=""
 [[ ! -e "$dir/so101" ]] || { echo "FAIL: the link was not removed"; exit 1; }
+# `record --device emulated`: the real driver on an in-process emulator, recorded to MCAP and read back.
+"$teleopbench" record --device emulated --out "$dir/emulated.mcap" --duration 0.5 2>"$dir/record.log" ||
+  { echo "FAIL: record --device emulated"; cat "$dir/record.log"; exit 1; }
+"$teleopbench" inspect "$dir/emulated.mcap" >"$dir/inspect.log"
+grep -q "leader/joint_state " "$dir/inspect.log" || { echo "FAIL: no joint_state channel"; cat "$dir/inspect.log"; exit 1; }
+grep -q "faults 0" "$dir/record.log" || { echo "FAIL: the emulated recording had faults"; cat "$dir/record.log"; exit 1; }
+
 echo "device cli: ok"
