@@ -104,6 +104,17 @@ void AddRunCommand(CLI::App& app) {
       ->expected(7);
   command->add_option("--workspace-scale", options->loop.task.workspace_scale, "Task mode: leader -> follower scale")
       ->capture_default_str();
+  command->add_option("--ik-damping", options->loop.task.ik.damping, "Task mode: DLS damping")->capture_default_str();
+  command->add_option("--ik-iterations", options->loop.task.ik.max_iterations, "Task mode: IK iterations per tick")
+      ->capture_default_str();
+  command->add_option("--ik-position-weight", options->loop.task.ik.position_weight, "Task mode: 1/m")
+      ->capture_default_str();
+  command->add_option("--ik-orientation-weight", options->loop.task.ik.orientation_weight,
+                      "Task mode: 1/rad (0: position only)")
+      ->capture_default_str();
+  command->add_option("--gripper-input", options->gripper_input,
+                      "Task mode: the action's gripper value: closedness ([0, 1]) or signed ([-1, 1])")
+      ->capture_default_str();
   command->add_flag("--ghost", options->loop.pose_ghost, "Pose the scene's ghost leader from the leader's joints");
   command->add_option("--out", options->out, "Output directory for report.json and timeseries.csv")
       ->capture_default_str();
@@ -112,6 +123,10 @@ void AddRunCommand(CLI::App& app) {
 
 void RunClosedLoop(RunOptions options) {
   options.loop.action_mode = loop::ParseActionMode(options.action);
+  TB_THROW_UNLESS(options.gripper_input == "closedness" || options.gripper_input == "signed",
+                  "teleopbench run: --gripper-input must be 'closedness' or 'signed', got '", options.gripper_input, "'");
+  options.loop.task.gripper_input =
+      options.gripper_input == "signed" ? sim::GripperInput::kSigned : sim::GripperInput::kClosedness;
   if (options.pipeline.empty()) options.pipeline = "scenes/pipelines/so101_follower_" + options.action + ".yaml";
   options.loop.device_faults.offsets = ParseOffsets(options.device_offsets, "--device-offset");
   options.loop.actuator_faults.offsets = ParseOffsets(options.actuator_offsets, "--actuator-offset");

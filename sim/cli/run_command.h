@@ -22,6 +22,7 @@ struct RunOptions {
   double gripper_scale = 0.01;  ///< CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)
   std::string pipeline;         ///< empty: scenes/pipelines/so101_follower_<joint|task>.yaml
   std::string action = "joint";
+  std::string gripper_input = "closedness";  ///< task mode: "closedness" ([0, 1]) or "signed" ([-1, 1])
   std::string out = "out/run";
   std::vector<std::string> device_offsets;  ///< "joint=rad"
   std::vector<std::string> actuator_offsets;

@@ -149,6 +149,8 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
   recorder.record_leader = leader_comparable;
   recorder.record_ee_pose = true;
   recorder_ = std::make_unique<scoring::Recorder>(std::move(recorder));
+  ik_position_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
+  ik_orientation_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
 
   leader_values_.assign(leader_joints_.size(), 0.0);
   leader_valid_.assign(leader_joints_.size(), 0);
@@ -186,6 +188,9 @@ void ClosedLoop::Run() {
   actuator_link_ = std::make_unique<FaultyLink>(config_.actuator_faults, actuator_link_channels_,
                                                 LinkCapacity(config_.actuator_faults, config_.control_rate_hz));
   std::fill(leader_values_.begin(), leader_values_.end(), 0.0);
+  std::fill(ik_position_residual_.begin(), ik_position_residual_.end(), 0.0);
+  std::fill(ik_orientation_residual_.begin(), ik_orientation_residual_.end(), 0.0);
+  tick_count_ = 0;
   has_ee_target_ = false;
   sim::Reset(model_, data_, model_.FindId("key", "home") ? "home" : "");
   if (task_action_) task_action_->Seed(data_);
@@ -245,6 +250,8 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
       stats_.clamped_targets += static_cast<std::int64_t>(result.apply.clamped);
       stats_.non_finite_targets += static_cast<std::int64_t>(result.apply.non_finite);
       if (result.ik.status != sim::IkStatus::kConverged) ++stats_.ik_not_converged;
+      ik_position_residual_[tick_count_] = result.ik.position_error_m;
+      ik_orientation_residual_[tick_count_] = result.ik.orientation_error_rad;
       stats_.ik_max_position_error_m = std::max(stats_.ik_max_position_error_m, result.ik.position_error_m);
       stats_.ik_max_orientation_error_rad =
           std::max(stats_.ik_max_orientation_error_rad, result.ik.orientation_error_rad);
@@ -292,6 +299,7 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
                                                                                     : std::span<const double>(),
                                         .ee_target = ee_target_,
                                         .ee_achieved = ee_achieved_});
+  ++tick_count_;
 }
 
 }  // namespace tb::loop

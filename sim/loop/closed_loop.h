@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,11 @@ class ClosedLoop {
   const ClosedLoopConfig& config() const { return config_; }
   const ClosedLoopStats& stats() const { return stats_; }
   const scoring::Recorder& recorder() const { return *recorder_; }
+  /// Task mode: the IK residual of each tick's solve (position m, orientation rad; 0 on ticks with no new action).
+  std::span<const double> ik_position_residual_m() const { return {ik_position_residual_.data(), tick_count_}; }
+  std::span<const double> ik_orientation_residual_rad() const {
+    return {ik_orientation_residual_.data(), tick_count_};
+  }
   /// The scored joints, in recorder order.
   const std::vector<std::string>& scored_joints() const { return scored_joints_; }
   const std::vector<std::string>& action_labels() const { return action_labels_; }
@@ -141,6 +147,9 @@ class ClosedLoop {
   std::array<double, 7> ee_target_{};
   std::array<double, 7> ee_achieved_{};
   bool has_ee_target_ = false;
+  std::vector<double> ik_position_residual_;     // per tick, sized for the whole run
+  std::vector<double> ik_orientation_residual_;
+  std::size_t tick_count_ = 0;
   std::int64_t period_ns_ = 0;
 };
 

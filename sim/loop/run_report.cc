@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <sstream>
 
@@ -132,7 +133,10 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
     if (has_leader) out << ",leader_" << joint;
     out << ",command_" << joint << ",follower_" << joint;
   }
-  out << ",ee_position_error_mm,ee_orientation_error_deg\n";
+  out << ",ee_position_error_mm,ee_orientation_error_deg";
+  const bool task = loop.config().action_mode == ActionMode::kTask;
+  if (task) out << ",ik_residual_mm,ik_residual_deg";
+  out << "\n";
   const auto command = recorder.command();
   const auto follower = recorder.follower();
   const auto leader = recorder.leader();
@@ -148,7 +152,12 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
       out << ',' << command(row, col) << ',' << follower(row, col);
     }
     out << ',' << scoring::PositionErrorMm(target[k], achieved[k]) << ','
-        << scoring::OrientationErrorDeg(target[k], achieved[k]) << '\n';
+        << scoring::OrientationErrorDeg(target[k], achieved[k]);
+    if (task) {
+      out << ',' << loop.ik_position_residual_m()[k] * 1e3 << ','
+          << loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
+    }
+    out << '\n';
   }
   return out.str();
 }

@@ -44,6 +44,9 @@ check_outputs "$work/joint" 201
 # Task space: the ee_pose pipeline and differential IK.
 "$bin" run --duration 2 --action task --out "$work/task" >/dev/null 2>"$work/task.err" ||
   fail "--action task exited with $?: $(cat "$work/task.err")"
+# Task mode reports the IK residual of every tick.
+[[ $(head -n 1 "$work/task/timeseries.csv") == *,ik_residual_mm,ik_residual_deg ]] ||
+  fail "task-mode timeseries.csv lacks the IK residual columns: $(head -n 1 "$work/task/timeseries.csv")"
 check_outputs "$work/task" 201
 
 # A recorded leader trace.
