@@ -2,6 +2,8 @@
 
 #include <flatbuffers/flatbuffers.h>
 
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "devices/mcap/joint_state_bfbs_generated.h"
@@ -45,6 +47,15 @@ std::span<const std::uint8_t> JointStateEncoder::Encode(const JointStateFrame& f
 }
 
 bool DecodeJointStateRecord(std::span<const std::uint8_t> data, JointStateFrame& frame) {
+  // FlatBuffers reads its scalars in place and needs the buffer aligned (8 bytes: the int64 timestamps), but an MCAP
+  // message payload sits at any offset of its chunk. Misaligned payloads are copied into an aligned scratch buffer
+  // that only grows, so steady-state decoding does not allocate.
+  if (reinterpret_cast<std::uintptr_t>(data.data()) % alignof(std::uint64_t) != 0) {
+    thread_local std::vector<std::uint64_t> aligned;
+    aligned.resize((data.size() + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t));
+    std::memcpy(aligned.data(), data.data(), data.size());
+    data = std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(aligned.data()), data.size());
+  }
   flatbuffers::Verifier verifier(data.data(), data.size());
   TB_THROW_UNLESS(verifier.VerifyBuffer<core::JointStateOutputRecord>(nullptr),
                   "DecodeJointStateRecord(): a ", data.size(),
