@@ -119,6 +119,39 @@ void McapReader::AddChannel(std::uint64_t offset, McapChannel channel) {
   channels_.push_back(std::move(channel));
 }
 
+// Schema and Channel records stand both at the top level and inside chunks; `where` says which, for messages.
+void McapReader::AddSchemaRecord(std::uint64_t offset, std::span<const std::uint8_t> content,
+                                 const std::string& where) {
+  Cursor record(content);
+  McapSchema schema;
+  std::string_view name;
+  std::string_view encoding;
+  std::span<const std::uint8_t> data;
+  if (!record.Get(schema.id) || !record.GetString(name) || !record.GetString(encoding) ||
+      !record.GetPrefixed<std::uint32_t>(data)) {
+    Fail(offset, "malformed Schema record" + where);
+  }
+  schema.name = name;
+  schema.encoding = encoding;
+  schema.data.assign(data.begin(), data.end());
+  AddSchema(offset, std::move(schema));
+}
+
+void McapReader::AddChannelRecord(std::uint64_t offset, std::span<const std::uint8_t> content,
+                                  const std::string& where) {
+  Cursor record(content);
+  McapChannel channel;
+  std::string_view topic;
+  std::string_view encoding;
+  if (!record.Get(channel.id) || !record.Get(channel.schema_id) || !record.GetString(topic) ||
+      !record.GetString(encoding) || !ParseStringMap(record, channel.metadata)) {
+    Fail(offset, "malformed Channel record" + where);
+  }
+  channel.topic = topic;
+  channel.message_encoding = encoding;
+  AddChannel(offset, std::move(channel));
+}
+
 void McapReader::AddMessage(std::uint64_t offset, std::span<const std::uint8_t> content) {
   Cursor cursor(content);
   McapMessage message;
@@ -181,34 +214,12 @@ void McapReader::ParseChunk(std::uint64_t offset, std::span<const std::uint8_t> 
     const auto inner = records.subspan(at + kRecordPrefixSize, static_cast<std::size_t>(length));
     Cursor record(inner);
     switch (static_cast<Opcode>(opcode)) {
-      case Opcode::kSchema: {
-        McapSchema schema;
-        std::string_view name;
-        std::string_view encoding;
-        std::span<const std::uint8_t> data;
-        if (!record.Get(schema.id) || !record.GetString(name) || !record.GetString(encoding) ||
-            !record.GetPrefixed<std::uint32_t>(data)) {
-          Fail(offset, "malformed Schema record" + where);
-        }
-        schema.name = name;
-        schema.encoding = encoding;
-        schema.data.assign(data.begin(), data.end());
-        AddSchema(offset, std::move(schema));
+      case Opcode::kSchema:
+        AddSchemaRecord(offset, inner, where);
         break;
-      }
-      case Opcode::kChannel: {
-        McapChannel channel;
-        std::string_view topic;
-        std::string_view encoding;
-        if (!record.Get(channel.id) || !record.Get(channel.schema_id) || !record.GetString(topic) ||
-            !record.GetString(encoding) || !ParseStringMap(record, channel.metadata)) {
-          Fail(offset, "malformed Channel record" + where);
-        }
-        channel.topic = topic;
-        channel.message_encoding = encoding;
-        AddChannel(offset, std::move(channel));
+      case Opcode::kChannel:
+        AddChannelRecord(offset, inner, where);
         break;
-      }
       case Opcode::kMessage:
         AddMessage(offset, inner);
         break;
@@ -338,34 +349,12 @@ void McapReader::Parse(const McapReadOptions& options) {
         }
         return;
       }
-      case Opcode::kSchema: {
-        McapSchema schema;
-        std::string_view name;
-        std::string_view encoding;
-        std::span<const std::uint8_t> data;
-        if (!cursor.Get(schema.id) || !cursor.GetString(name) || !cursor.GetString(encoding) ||
-            !cursor.GetPrefixed<std::uint32_t>(data)) {
-          Fail(offset, "malformed Schema record");
-        }
-        schema.name = name;
-        schema.encoding = encoding;
-        schema.data.assign(data.begin(), data.end());
-        AddSchema(offset, std::move(schema));
+      case Opcode::kSchema:
+        AddSchemaRecord(offset, content, "");
         break;
-      }
-      case Opcode::kChannel: {
-        McapChannel channel;
-        std::string_view topic;
-        std::string_view encoding;
-        if (!cursor.Get(channel.id) || !cursor.Get(channel.schema_id) || !cursor.GetString(topic) ||
-            !cursor.GetString(encoding) || !ParseStringMap(cursor, channel.metadata)) {
-          Fail(offset, "malformed Channel record");
-        }
-        channel.topic = topic;
-        channel.message_encoding = encoding;
-        AddChannel(offset, std::move(channel));
+      case Opcode::kChannel:
+        AddChannelRecord(offset, content, "");
         break;
-      }
       case Opcode::kMessage:
         AddMessage(offset, content);
         break;

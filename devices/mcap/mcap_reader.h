@@ -110,6 +110,8 @@ class McapReader {
   McapReader() = default;
   void Parse(const McapReadOptions& options);
   void ParseChunk(std::uint64_t offset, std::span<const std::uint8_t> content);
+  void AddSchemaRecord(std::uint64_t offset, std::span<const std::uint8_t> content, const std::string& where);
+  void AddChannelRecord(std::uint64_t offset, std::span<const std::uint8_t> content, const std::string& where);
   void AddSchema(std::uint64_t offset, McapSchema schema);
   void AddChannel(std::uint64_t offset, McapChannel channel);
   void AddMessage(std::uint64_t offset, std::span<const std::uint8_t> content);
