@@ -409,7 +409,9 @@ void EmulatedBus::RefreshPresentPositions() {
 
 void EmulatedBus::SleepUntil(std::int64_t deadline_ns) {
   if (!config_.model_wire_time) return;
-  constexpr std::int64_t kSpinNs = 30'000;  // the last stretch is spun: a sleep wakes up late by tens of us
+  // The last stretch is spun: clock_nanosleep wakes up late by tens of microseconds, sometimes more, and every late
+  // reply stretches the modelled wire time (measured: a 30 us margin left reads ~130 us slow at 1 Mbaud).
+  constexpr std::int64_t kSpinNs = 150'000;
   std::int64_t now = NowNs();
   if (deadline_ns - now > kSpinNs) {
     const std::int64_t wake = deadline_ns - kSpinNs;
