@@ -20,24 +20,8 @@ constexpr std::array<std::pair<LeaderProfile, std::string_view>, 4> kProfileName
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-}  // namespace
-
-LeaderProfile ParseLeaderProfile(std::string_view name) {
-  for (const auto& [profile, known] : kProfileNames) {
-    if (known == name) return profile;
-  }
-  TB_THROW("ParseLeaderProfile(): unknown profile '", name, "'; expected one of [upstream, step, chirp, sweep]");
-}
-
-std::string_view LeaderProfileName(LeaderProfile profile) {
-  for (const auto& [value, name] : kProfileNames) {
-    if (value == profile) return name;
-  }
-  return "unknown";
-}
-
-double ProfileValue(const ProfileLeaderConfig& config, std::size_t index, double t_s) {
-  const bool gripper = index + 1 == config.joint_names.size();
+// The profile's swing of joint `index` about its centre (for the gripper, its value).
+double ProfileSwing(const ProfileLeaderConfig& config, std::size_t index, double t_s, bool gripper) {
   const double i = static_cast<double>(index);
   switch (config.profile) {
     case LeaderProfile::kUpstream: {
@@ -65,12 +49,41 @@ double ProfileValue(const ProfileLeaderConfig& config, std::size_t index, double
   return 0.0;
 }
 
+}  // namespace
+
+LeaderProfile ParseLeaderProfile(std::string_view name) {
+  for (const auto& [profile, known] : kProfileNames) {
+    if (known == name) return profile;
+  }
+  TB_THROW("ParseLeaderProfile(): unknown profile '", name, "'; expected one of [upstream, step, chirp, sweep]");
+}
+
+std::string_view LeaderProfileName(LeaderProfile profile) {
+  for (const auto& [value, name] : kProfileNames) {
+    if (value == profile) return name;
+  }
+  return "unknown";
+}
+
+double ProfileValue(const ProfileLeaderConfig& config, std::size_t index, double t_s) {
+  const bool gripper = index + 1 == config.joint_names.size();
+  const double center = gripper || config.center.empty() ? 0.0 : config.center[index];
+  return center + ProfileSwing(config, index, t_s, gripper);
+}
+
 ProfileLeader::ProfileLeader(ProfileLeaderConfig config) : config_(std::move(config)) {
   TB_THROW_UNLESS(std::isfinite(config_.rate_hz) && config_.rate_hz > 0, "ProfileLeader(): rate_hz must be > 0, got ",
                   config_.rate_hz);
   TB_THROW_UNLESS(std::isfinite(config_.duration_s) && config_.duration_s > 0,
                   "ProfileLeader(): duration_s must be > 0, got ", config_.duration_s);
   TB_THROW_UNLESS(!config_.joint_names.empty(), "ProfileLeader(): joint_names is empty");
+  const std::size_t arm_joints = config_.joint_names.size() - 1;
+  TB_THROW_UNLESS(config_.center.empty() || config_.center.size() == arm_joints, "ProfileLeader(): center has ",
+                  config_.center.size(), " values; expected none or one per arm joint (", arm_joints, ")");
+  for (std::size_t i = 0; i < config_.center.size(); ++i) {
+    TB_THROW_UNLESS(std::isfinite(config_.center[i]), "ProfileLeader(): center of '", config_.joint_names[i],
+                    "' is ", config_.center[i], "; expected a finite angle");
+  }
 }
 
 void ProfileLeader::Open() { set_state(LifecycleState::kInactive); }

@@ -11,7 +11,9 @@
 //   chirp     arm: amplitude * sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T))), a linear sweep f0 -> f1 Hz over T s;
 //             gripper: 0.5 (1 + the same)
 //   sweep     one joint at a time, for T / 6 s each: amplitude * sin(2 pi t' / (T / 6)) on that joint, the others 0
-// `amplitude` (rad) defaults to 0.6, as upstream's.
+// `amplitude` (rad) defaults to 0.6, as upstream's. Each arm joint swings about `center` (rad; default all 0, which
+// gives upstream's values exactly). About 0 the SO-101 arm reaches into its table on a good part of every cycle, so
+// `teleopbench run` centres the profiles on the follower scene's "home" keyframe, a raised pose they all clear.
 
 #include <cstdint>
 #include <string>
@@ -36,6 +38,9 @@ struct ProfileLeaderConfig {
   double chirp_start_hz = 0.1;   ///< chirp: f0
   double chirp_end_hz = 2.0;     ///< chirp: f1
   double duration_s = 12.0;      ///< chirp and sweep: T; after it the profile holds its last value
+  /// Per arm joint (every joint but the last): the pose the profile swings about, rad. Empty: all 0. The gripper
+  /// (the last joint) has no centre.
+  std::vector<double> center;
   std::vector<std::string> joint_names = {"shoulder_pan", "shoulder_lift", "elbow_flex",
                                           "wrist_flex",   "wrist_roll",    "gripper"};
   std::string device_id = "so101_leader";
@@ -47,7 +52,8 @@ double ProfileValue(const ProfileLeaderConfig& config, std::size_t index, double
 
 class ProfileLeader final : public LeaderDevice {
  public:
-  /// @throws std::exception if the rate or a duration is not positive and finite.
+  /// @throws std::exception if the rate or a duration is not positive and finite, or `center` is neither empty nor
+  ///         one finite value per arm joint.
   explicit ProfileLeader(ProfileLeaderConfig config);
 
   const std::string& device_id() const override { return config_.device_id; }

@@ -10,18 +10,27 @@
 
   Inertials: §1.4 (COM and full inertia in the link frame, order ixx iyy izz ixy ixz iyz). Geoms carry no mass.
 
-  Actuators: <position> servos on every joint, ctrlrange = joint range. The file compiles with the "kp998" gains
-  (TRS so101_new_calib.xml after PR #141: kp 998.22, forcerange ±3.35 N·m, kv 2.731 folded into joint damping
-  0.6 + 2.731 = 3.331 because MuJoCo 2.2.2 has no kv). The gain presets the loader can apply after compiling are
-  declared below as custom numerics "gain_preset:<name>" = [kp, force limit (N·m), joint damping (N·m·s/rad),
-  armature (kg·m²), frictionloss (N·m), optionally kv (N·m·s/rad, inside the actuator)]:
-    kp998    - 998.22, 3.35, 3.331, 0.028, 0.052         (TRS after #141, kv folded into damping)
-    kp998_kv - 998.22, 3.35, 0.6,   0.028, 0.052, 2.731  (TRS after #141 as TRS writes it: kv in the actuator)
-    kp17.8   - 17.8,   3.35, 0.6,   0.028, 0.052         (TRS before #141, ac69024c; joints_properties.xml)
-  Folding kv into joint damping keeps the damping force outside the ±3.35 N·m force range, so under kp998 the
-  follower cannot move faster than about 3.35 / 3.331 ≈ 1 rad/s. With kv inside the actuator (an affine bias
-  -kv·velocity, which MuJoCo 2.2.2 has, though <position kv> it has not) the whole servo torque is limited, as on
-  the real STS3215, and the speed limit is about 3.35 / 0.6 ≈ 5.6 rad/s.
+  Actuators: position servos on every joint, ctrlrange = joint range. MuJoCo 2.2.2 has no <position kv=...>, so they
+  are written as <general> actuators with the same meaning: force = kp * (ctrl - q) - kv * qdot, clipped to the force
+  range (gain kp, affine bias [0, -kp, -kv]). The file compiles with the "kp998_kv" gains, TRS so101_new_calib.xml
+  after PR #141 as TRS writes it: kp 998.22, kv 2.731 inside the actuator, forcerange +-3.35 N.m, joint damping 0.6.
+  The gain presets the loader can apply after compiling are declared below as custom numerics
+  "gain_preset:<name>" = [kp (N.m/rad), force limit (N.m), joint damping (N.m.s/rad), armature (kg.m^2),
+  frictionloss (N.m), optionally kv (N.m.s/rad, inside the actuator)]:
+    kp998_kv  - 998.22, 3.35, 0.6,   0.028, 0.052, 2.731  (the default: TRS after #141, kv in the actuator)
+    menagerie - 998.22, 2.94, 0.6,   0.028, 0.052, 2.731  (MuJoCo Menagerie robotstudio_so101: +-2.94 N.m, the
+                                                           ST-3215's 30 kg.cm stall torque)
+    kp998     - 998.22, 3.35, 3.331, 0.028, 0.052         (kv folded into joint damping: speed-capped, see below)
+    kp17.8    - 17.8,   3.35, 0.6,   0.028, 0.052         (TRS before #141, ac69024c; joints_properties.xml)
+  Folding kv into joint damping (kp998) keeps the damping force outside the +-3.35 N.m force range, so the follower
+  cannot move faster than about 3.35 / 3.331 = 1 rad/s, a fifth of the STS3215's no-load speed (about 4.7 rad/s).
+  With kv inside the actuator the kv term is clipped with the rest of the servo torque, as on the real servo: far
+  from its target the actuator gives its full 3.35 N.m and only the joint damping 0.6 resists, so the speed limit
+  is about 3.35 / 0.6 = 5.6 rad/s less friction (step responses measured in scenes/README.md).
+
+  Keyframes: "home" (arm raised clear of the table: shoulder_lift -1.0, the rest 0; the synthetic leaders of
+  teleopbench run swing about it) and "rest" (folded over the base as the arm is parked). The free objects keep
+  their placed poses and ctrl equals the arm pose, so starting from a keyframe moves nothing.
 
   Ghost leader: mocap bodies "ghost_<link>" carrying visual-only copies of the follower geoms (contype = conaffinity
   = 0, geom group 3, 1e-6 kg per geom because MuJoCo refuses massless bodies). Mocap bodies take no part in the
@@ -36,8 +45,9 @@
   <option timestep="0.002" integrator="Euler"/>
 
   <custom>
-    <numeric name="gain_preset:kp998" data="998.22 3.35 3.331 0.028 0.052"/>
     <numeric name="gain_preset:kp998_kv" data="998.22 3.35 0.6 0.028 0.052 2.731"/>
+    <numeric name="gain_preset:menagerie" data="998.22 2.94 0.6 0.028 0.052 2.731"/>
+    <numeric name="gain_preset:kp998" data="998.22 3.35 3.331 0.028 0.052"/>
     <numeric name="gain_preset:kp17.8" data="17.8 3.35 0.6 0.028 0.052"/>
   </custom>
 
@@ -58,8 +68,9 @@
 
   <default>
     <default class="sts3215">
-      <joint axis="0 0 1" damping="3.331" armature="0.028" frictionloss="0.052"/>
-      <position kp="998.22" forcerange="-3.35 3.35"/>
+      <joint axis="0 0 1" damping="0.6" armature="0.028" frictionloss="0.052"/>
+      <general gaintype="fixed" biastype="affine" gainprm="998.22" biasprm="0 -998.22 -2.731"
+               forcerange="-3.35 3.35"/>
     </default>
     <default class="arm">
       <geom contype="2" conaffinity="1" mass="0" material="printed" group="1"/>
@@ -180,12 +191,18 @@
     </body>
   </worldbody>
 
+  <!-- Keyframes. qpos: the three free objects as placed above, then the arm; ctrl holds the arm where it is. -->
+  <keyframe>
+    <key name="home" qpos="0.25 0.10 0.0151 1 0 0 0  0.22 -0.12 0.0201 1 0 0 0  0.32 -0.02 0.0201 1 0 0 0  0 -1.0 0 0 0 0" ctrl="0 -1.0 0 0 0 0"/>
+    <key name="rest" qpos="0.25 0.10 0.0151 1 0 0 0  0.22 -0.12 0.0201 1 0 0 0  0.32 -0.02 0.0201 1 0 0 0  0 -1.7 1.55 0.6 0 0" ctrl="0 -1.7 1.55 0.6 0 0"/>
+  </keyframe>
+
   <actuator>
-    <position name="shoulder_pan" class="sts3215" joint="shoulder_pan" ctrlrange="-1.91986 1.91986"/>
-    <position name="shoulder_lift" class="sts3215" joint="shoulder_lift" ctrlrange="-1.74533 1.74533"/>
-    <position name="elbow_flex" class="sts3215" joint="elbow_flex" ctrlrange="-1.69 1.69"/>
-    <position name="wrist_flex" class="sts3215" joint="wrist_flex" ctrlrange="-1.65806 1.65806"/>
-    <position name="wrist_roll" class="sts3215" joint="wrist_roll" ctrlrange="-2.74385 2.84121"/>
-    <position name="gripper" class="sts3215" joint="gripper" ctrlrange="-0.174533 1.74533"/>
+    <general name="shoulder_pan" class="sts3215" joint="shoulder_pan" ctrlrange="-1.91986 1.91986"/>
+    <general name="shoulder_lift" class="sts3215" joint="shoulder_lift" ctrlrange="-1.74533 1.74533"/>
+    <general name="elbow_flex" class="sts3215" joint="elbow_flex" ctrlrange="-1.69 1.69"/>
+    <general name="wrist_flex" class="sts3215" joint="wrist_flex" ctrlrange="-1.65806 1.65806"/>
+    <general name="wrist_roll" class="sts3215" joint="wrist_roll" ctrlrange="-2.74385 2.84121"/>
+    <general name="gripper" class="sts3215" joint="gripper" ctrlrange="-0.174533 1.74533"/>
   </actuator>
 </mujoco>

@@ -42,6 +42,14 @@ class NodeOutputs {
   std::span<GroupBuffer* const> groups_;
 };
 
+/// How one of a node's outputs follows one device joint when it is an affine copy of it:
+/// output = offset + gain * device joint. A scorer uses it to put the leader in the follower's units.
+struct DeviceJointAffine {
+  std::string device_joint;
+  double gain = 1.0;
+  double offset = 0.0;
+};
+
 /// A graph node. A subclass declares its ports in its constructor (AddInput/AddOutput) and implements Compute.
 ///
 /// Compute runs once per frame, in topological order, on the thread that calls Graph::Compute. It must not
@@ -72,6 +80,13 @@ class Node {
   const ParameterState* parameter_state() const { return parameters_.get(); }
 
   virtual void Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) = 0;
+
+  /// The affine map from a device joint to the output element labelled `label`, if this node emits that label as
+  /// such a map (with its current parameters); nullopt otherwise, the default.
+  virtual std::optional<DeviceJointAffine> DeviceJointAffineOf(std::string_view label) const {
+    (void)label;
+    return std::nullopt;
+  }
 
  protected:
   explicit Node(std::string name);

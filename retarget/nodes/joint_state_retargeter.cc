@@ -169,6 +169,16 @@ void JointStateRetargeter::ConfigureEePoseMode(const JointStateRetargeterConfig&
                  [this](const ParameterValue& v) { clutch_ = std::get<bool>(v); });
 }
 
+std::optional<DeviceJointAffine> JointStateRetargeter::DeviceJointAffineOf(std::string_view label) const {
+  if (mode_ != JointStateRetargeterMode::kJoint) return std::nullopt;
+  for (std::size_t t = 0; t < targets_.size(); ++t) {
+    if (targets_[t] != label) continue;
+    const TargetMapping& m = mappings_[t];
+    return DeviceJointAffine{device_joints_[m.device_index], m.sign * m.scale, m.offset};
+  }
+  return std::nullopt;
+}
+
 void JointStateRetargeter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) {
   if (mode_ == JointStateRetargeterMode::kJoint) {
     ComputeJoints(inputs, outputs, context);

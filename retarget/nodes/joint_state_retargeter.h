@@ -89,6 +89,9 @@ class JointStateRetargeter final : public Node {
 
   void Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) override;
 
+  /// Joint mode: target `label` = offset + sign * scale * its device joint, with the current parameters.
+  std::optional<DeviceJointAffine> DeviceJointAffineOf(std::string_view label) const override;
+
   /// ee_pose mode: whether the clutch has latched (is engaged).
   bool clutch_engaged() const { return latched_; }
 

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -41,11 +42,22 @@ std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::
   return offsets;
 }
 
-std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options) {
+// A synthetic profile swings about the scene's "home" keyframe when it has one: about q = 0 the SO-101 reaches into
+// its table for part of every cycle, and a score that includes the collision is not a tracking score.
+std::vector<double> ProfileCenter(const devices::ProfileLeaderConfig& config, const sim::Model& model) {
+  std::vector<double> center;
+  for (std::size_t i = 0; i + 1 < config.joint_names.size(); ++i) {
+    center.push_back(model.KeyframeJointPosition("home", config.joint_names[i]).value_or(0.0));
+  }
+  return center;
+}
+
+std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {
   if (options.stream.rfind(kSyntheticPrefix, 0) == 0) {
     devices::ProfileLeaderConfig config;
     config.profile = devices::ParseLeaderProfile(options.stream.substr(kSyntheticPrefix.size()));
     config.duration_s = options.loop.duration_s;
+    config.center = ProfileCenter(config, model);
     return std::make_unique<devices::ProfileLeader>(config);
   }
   const bool is_csv = options.stream.size() > 4 && options.stream.substr(options.stream.size() - 4) == ".csv";
@@ -77,7 +89,10 @@ void AddRunCommand(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "run", "Run the closed loop: a leader stream -> pipeline -> MuJoCo follower, scored into report.json");
   command->add_option("--scene", options->scene, "Follower scene (MJCF or URDF)")->capture_default_str();
-  command->add_option("--preset", options->preset, "Gain preset of the scene (so101_follower: kp998, kp17.8)")
+  command
+      ->add_option("--preset", options->preset,
+                   std::string("Gain preset of the scene (scenes/so101_follower.xml: ") + kBundledScenePresets +
+                       "; see scenes/README.md; \"\" for the file's own gains)")
       ->capture_default_str();
   command
       ->add_option("--stream", options->stream,
@@ -93,6 +108,13 @@ void AddRunCommand(CLI::App& app) {
   command->add_option("--duration", options->loop.duration_s, "Sim time to run (s)")->capture_default_str();
   command->add_option("--control-rate", options->loop.control_rate_hz, "Control ticks per second of sim time")
       ->capture_default_str();
+  command
+      ->add_option("--initial-pose", options->loop.initial_pose,
+                   "Where the follower starts: leader (at the leader's first sample; task mode: the IK solution of "
+                   "the first command), zero, or a keyframe of the scene (so101_follower: home, rest)")
+      ->capture_default_str();
+  command->add_option("--score-from", options->score_from_s,
+                      "Settle window: score from S seconds on (default 0 with --initial-pose leader, 1 otherwise)");
   command->add_option("--substeps", options->loop.substeps, "mj_step calls per tick (0: control period / timestep)")
       ->capture_default_str();
   AddFaultOptions(command, "device", options->loop.device_faults, options->device_offsets,
@@ -135,12 +157,24 @@ void RunClosedLoop(RunOptions options) {
     std::copy(options.x_fl.begin(), options.x_fl.end(), options.loop.task.X_FL.begin());
   }
 
+  options.loop.score_from_s = options.score_from_s.value_or(
+      options.loop.initial_pose == "leader" ? 0.0 : kSettleWindowAwayFromLeaderS);
+  TB_THROW_UNLESS(std::isfinite(options.loop.score_from_s) && options.loop.score_from_s >= 0 &&
+                      options.loop.score_from_s < options.loop.duration_s,
+                  "teleopbench run: --score-from must be in [0, --duration = ", options.loop.duration_s, "), got ",
+                  options.loop.score_from_s);
+
   const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset});
+  try {  // the CLI is a catch site: the loop's message gains the flag's name
+    loop::CheckInitialPose(options.loop.initial_pose, model);
+  } catch (const std::exception& error) {
+    TB_THROW("teleopbench run: --initial-pose: ", error.what());
+  }
   retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
-  std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options);
+  std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
   loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
   closed_loop.Run();
-  const scoring::RunScores scores = closed_loop.recorder().Compute();
+  const scoring::RunScores scores = closed_loop.ComputeScores();
   loop::WriteRunOutputs(options.out,
                         {{"scene", options.scene},
                          {"preset", options.preset},

@@ -3,6 +3,7 @@
 // `teleopbench run`: the closed loop. A leader stream (a recorded trace or a synthetic profile) feeds a pipeline,
 // whose action drives the MuJoCo follower; the run is scored into report.json, timeseries.csv and a summary table.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,7 @@ namespace tb::cli {
 
 struct RunOptions {
   std::string scene = "scenes/so101_follower.xml";
-  std::string preset = "kp998";
+  std::string preset = "kp998_kv";  ///< the faithful STS3215 (kv inside the force-limited actuator)
   /// "synthetic:<profile>" (upstream, step, chirp, sweep) or a trace file (.csv or .mcap).
   std::string stream = "synthetic:upstream";
   double gripper_scale = 0.01;  ///< CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)
@@ -27,8 +28,18 @@ struct RunOptions {
   std::vector<std::string> device_offsets;  ///< "joint=rad"
   std::vector<std::string> actuator_offsets;
   std::vector<double> x_fl;                 ///< task mode: leader base in follower base, [x y z qx qy qz qw]
+  /// The settle window, s; unset: 0 with --initial-pose leader, kSettleWindowAwayFromLeaderS otherwise.
+  std::optional<double> score_from_s;
   loop::ClosedLoopConfig loop;
 };
+
+/// The default settle window when the follower does not start at the leader: a kp998_kv SO-101 crosses its widest
+/// start gap (pi rad at about 5 rad/s) in under 0.7 s and settles within 1 s.
+inline constexpr double kSettleWindowAwayFromLeaderS = 1.0;
+
+/// The gain presets of the bundled scenes/so101_follower.xml, for --preset's help (a test keeps it in step with
+/// the file).
+inline constexpr const char* kBundledScenePresets = "kp998_kv, menagerie, kp998, kp17.8";
 
 /// Adds the `run` subcommand to `app`.
 void AddRunCommand(CLI::App& app);

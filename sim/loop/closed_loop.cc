@@ -6,9 +6,7 @@
 
 #include "retarget/core/error.h"
 #include "retarget/nodes/tensor_reorderer.h"
-#include "sim/mujoco/actuators.h"
 #include "sim/mujoco/ghost.h"
-#include "sim/mujoco/ik.h"
 
 namespace tb::loop {
 namespace {
@@ -29,12 +27,27 @@ std::size_t LinkCapacity(const FaultConfig& faults, double rate_hz) {
   return static_cast<std::size_t>(std::ceil(in_flight)) * 4 + 16;
 }
 
+// Task mode's placement: IK solves of the first command from the model pose, each of max_iterations steps, until
+// one converges. 50 solves of the default 20 iterations reach any pose of the SO-101's workspace from q = 0.
+constexpr int kPlacementSolves = 50;
+
+constexpr const char* kLeaderPose = "leader";
+constexpr const char* kZeroPose = "zero";
+
 }  // namespace
 
 ActionMode ParseActionMode(std::string_view name) {
   if (name == "joint") return ActionMode::kJoint;
   if (name == "task") return ActionMode::kTask;
   TB_THROW("ParseActionMode(): action must be 'joint' or 'task', got '", name, "'");
+}
+
+void CheckInitialPose(std::string_view initial_pose, const sim::Model& model) {
+  if (initial_pose == kLeaderPose || initial_pose == kZeroPose || model.FindId("key", initial_pose)) return;
+  std::vector<std::string> choices = {kLeaderPose, kZeroPose};
+  for (const std::string& key : model.KeyframeNames()) choices.push_back(key);
+  TB_THROW("initial pose '", initial_pose, "' is not one of ", FormatNameList(choices), " (keyframes of '",
+           model.source(), "' after leader and zero)");
 }
 
 // The ghost poser and the leader joints it takes, in its order.
@@ -51,6 +64,11 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
                   "ClosedLoop(): control_rate_hz must be > 0, got ", config_.control_rate_hz);
   TB_THROW_UNLESS(std::isfinite(config_.duration_s) && config_.duration_s > 0,
                   "ClosedLoop(): duration_s must be > 0, got ", config_.duration_s);
+  TB_THROW_UNLESS(std::isfinite(config_.score_from_s) && config_.score_from_s >= 0 &&
+                      config_.score_from_s < config_.duration_s,
+                  "ClosedLoop(): score_from_s must be in [0, duration_s = ", config_.duration_s, "), got ",
+                  config_.score_from_s);
+  CheckInitialPose(config_.initial_pose, model_);
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.control_rate_hz));
   stats_.timestep_s = model_.timestep();
   stats_.substeps = config_.substeps > 0
@@ -75,8 +93,7 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
     }
   }
 
-  sim::IkConfig site_config = config_.task.ik;
-  site_ = std::make_unique<sim::DifferentialIk>(model_, site_config);
+  site_ = std::make_unique<sim::DifferentialIk>(model_, config_.task.ik);
   if (config_.action_mode == ActionMode::kJoint) {
     TB_THROW_UNLESS(!action_labels_.empty(), "ClosedLoop(): joint mode needs the action's labels; graph output '",
                     config_.action_output, "' is not a TensorReorderer's, so give them explicitly");
@@ -110,13 +127,17 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
     scored_joints_.push_back(actuator.joint_name);
     scored_actuator_.push_back(actuator.actuator_id);
     scored_qpos_.push_back(actuator.qpos_address);
-    scored_leader_.push_back(static_cast<int>(IndexIn(leader_joints_, actuator.joint_name)));
+    scored_action_.push_back(static_cast<int>(IndexIn(action_labels_, actuator.joint_name)));
+    lower_.push_back(actuator.joint_lower);
+    upper_.push_back(actuator.joint_upper);
+    stats_.limits.push_back(JointLimitStats{.joint = actuator.joint_name});
   }
-  for (const std::string& joint : site_->joint_names()) {
-    ik_leader_.push_back(static_cast<int>(IndexIn(leader_joints_, joint)));
+  ResolveLeaderReferences();
+  for (std::size_t i = 0; i < site_->num_joints(); ++i) {
+    chain_scored_.push_back(static_cast<int>(IndexIn(scored_joints_, site_->joint_names()[i])));
+    chain_qpos_.push_back(site_->qpos_addresses()[i]);
   }
-  const bool leader_comparable =
-      std::all_of(scored_leader_.begin(), scored_leader_.end(), [](int index) { return index >= 0; });
+  contacts_ = std::make_unique<sim::WorldContactCounter>(model_, site_->joint_names().front());
 
   if (config_.pose_ghost && model_.FindId("body", "ghost_base_link")) {
     std::vector<std::string> ghost_joints;
@@ -140,17 +161,25 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
                                                 LinkCapacity(config_.actuator_faults, config_.control_rate_hz));
 
   const std::int64_t ticks = static_cast<std::int64_t>(std::floor(config_.duration_s * config_.control_rate_hz)) + 1;
+  const bool any_leader = std::any_of(leader_omitted_.begin(), leader_omitted_.end(),
+                                      [](const std::string& why) { return why.empty(); });
   scoring::RecorderConfig recorder;
-  for (const std::string& joint : scored_joints_) {
-    recorder.joints.push_back(scoring::JointSpec{joint, true, !Contains(config_.unaggregated_joints, joint)});
+  for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
+    recorder.joints.push_back(scoring::JointSpec{scored_joints_[j], true,
+                                                 !Contains(config_.unaggregated_joints, scored_joints_[j]),
+                                                 leader_omitted_[j]});
   }
   recorder.capacity_ticks = static_cast<std::size_t>(ticks);
   recorder.nominal_period_s = 1.0 / config_.control_rate_hz;
-  recorder.record_leader = leader_comparable;
-  recorder.record_ee_pose = true;
+  recorder.record_leader = any_leader;
   recorder_ = std::make_unique<scoring::Recorder>(std::move(recorder));
   ik_position_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
   ik_orientation_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
+  const std::size_t chain_values = static_cast<std::size_t>(ticks) * site_->num_joints();
+  chain_command_.assign(chain_values, 0.0);
+  chain_follower_.assign(chain_values, 0.0);
+  chain_leader_.assign(chain_values, 0.0);
+  if (task_action_) task_target_.assign(static_cast<std::size_t>(ticks), {});
 
   leader_values_.assign(leader_joints_.size(), 0.0);
   leader_valid_.assign(leader_joints_.size(), 0);
@@ -159,10 +188,10 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
   action_values_.assign(action_size, 0.0);
   applied_action_.assign(action_size, 0.0);
   action_valid_.assign(action_size, 1);
+  action_excess_.assign(action_size, 0.0);
   command_.assign(scored_joints_.size(), 0.0);
   follower_.assign(scored_joints_.size(), 0.0);
   leader_scored_.assign(scored_joints_.size(), 0.0);
-  ik_q_.assign(site_->num_joints(), 0.0);
   // The device writes its frame in place: sized with the leader's names now, its first read does not allocate.
   device_frame_.joints.resize(leader_joints_.size());
   for (std::size_t i = 0; i < leader_joints_.size(); ++i) device_frame_.joints[i].name = leader_joints_[i];
@@ -176,6 +205,48 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
 }
 
 ClosedLoop::~ClosedLoop() = default;
+
+const std::vector<std::string>& ClosedLoop::chain_joints() const { return site_->joint_names(); }
+
+// The leader in each scored joint's own units. Joint mode: the pipeline node that emits the joint's action entry as
+// an affine map of a device joint says which joint and how (so a gripper's open fraction becomes radians as the
+// pipeline makes it). Task mode: the leader joint of the same name, the same robot on both sides; the gripper's
+// command is a normalised closedness mapped onto the actuator's range, not a leader joint, so it is not compared.
+void ClosedLoop::ResolveLeaderReferences() {
+  scored_leader_.assign(scored_joints_.size(), LeaderReference{});
+  leader_omitted_.assign(scored_joints_.size(), std::string());
+  for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
+    const std::string& joint = scored_joints_[j];
+    LeaderReference& reference = scored_leader_[j];
+    if (config_.action_mode == ActionMode::kTask) {
+      if (joint == config_.task.gripper_joint) {
+        leader_omitted_[j] = "task mode: the gripper target is the action's normalised command on the actuator's "
+                             "range, not a leader joint";
+        continue;
+      }
+      reference.leader_index = static_cast<int>(IndexIn(leader_joints_, joint));
+      if (reference.leader_index < 0) leader_omitted_[j] = "the leader has no joint '" + joint + "'";
+      continue;
+    }
+    std::vector<retarget::DeviceJointAffine> maps;
+    std::vector<std::string> nodes;
+    for (std::size_t n = 0; n < graph_.num_nodes(); ++n) {
+      if (auto map = graph_.node(n).DeviceJointAffineOf(joint)) {
+        maps.push_back(*map);
+        nodes.push_back(graph_.node(n).name());
+      }
+    }
+    if (maps.empty()) {
+      leader_omitted_[j] = "no pipeline node maps a device joint onto '" + joint + "'";
+    } else if (maps.size() > 1) {
+      leader_omitted_[j] = "several pipeline nodes map a device joint onto '" + joint + "': " + FormatNameList(nodes);
+    } else if (IndexIn(leader_joints_, maps[0].device_joint) < 0) {
+      leader_omitted_[j] = "its device joint '" + maps[0].device_joint + "' is not a leader joint";
+    } else {
+      reference = {static_cast<int>(IndexIn(leader_joints_, maps[0].device_joint)), maps[0].gain, maps[0].offset};
+    }
+  }
+}
 
 void ClosedLoop::Run() {
   // Every run starts afresh: the device restarts its stream (re-activated), the links are new (with their seeds),
@@ -191,11 +262,18 @@ void ClosedLoop::Run() {
   std::fill(ik_position_residual_.begin(), ik_position_residual_.end(), 0.0);
   std::fill(ik_orientation_residual_.begin(), ik_orientation_residual_.end(), 0.0);
   tick_count_ = 0;
-  has_ee_target_ = false;
-  sim::Reset(model_, data_, model_.FindId("key", "home") ? "home" : "");
+  first_task_target_tick_ = -1;
+  graph_has_frame_ = false;
+  const bool at_leader = config_.initial_pose == kLeaderPose;
+  placed_ = !at_leader;
+  const bool at_keyframe = !at_leader && config_.initial_pose != kZeroPose;
+  sim::Reset(model_, data_, at_keyframe ? std::string_view(config_.initial_pose) : std::string_view());
   if (task_action_) task_action_->Seed(data_);
   recorder_->Clear();
+  std::vector<JointLimitStats> limits = std::move(stats_.limits);
+  for (JointLimitStats& limit : limits) limit = JointLimitStats{.joint = std::move(limit.joint)};
   stats_ = ClosedLoopStats{.substeps = stats_.substeps, .timestep_s = stats_.timestep_s};
+  stats_.limits = std::move(limits);
   const std::int64_t ticks = static_cast<std::int64_t>(recorder_->capacity());
   const auto wall_start = std::chrono::steady_clock::now();
   for (std::int64_t k = 0; k < ticks; ++k) Tick(k * period_ns_);
@@ -203,6 +281,46 @@ void ClosedLoop::Run() {
   stats_.device = device_.counters();
   stats_.device_link = device_link_->counters();
   stats_.actuator_link = actuator_link_->counters();
+}
+
+// Joint mode, on the first leader frame: every scored joint with a leader reference goes to the leader's value in
+// its units, clamped to its range, at rest, with its target there too, so the first tick starts still.
+void ClosedLoop::PlaceAtLeader() {
+  std::span<double> qpos = data_.qpos();
+  std::span<double> qvel = data_.qvel();
+  std::span<double> ctrl = data_.ctrl();
+  for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
+    const LeaderReference& reference = scored_leader_[j];
+    if (reference.leader_index < 0 || leader_valid_[static_cast<std::size_t>(reference.leader_index)] == 0) continue;
+    const double target = reference.offset + reference.gain * leader_values_[static_cast<std::size_t>(reference.leader_index)];
+    const double q = std::clamp(target, lower_[j], upper_[j]);
+    qpos[static_cast<std::size_t>(scored_qpos_[j])] = q;
+    ctrl[static_cast<std::size_t>(scored_actuator_[j])] = q;
+  }
+  std::fill(qvel.begin(), qvel.end(), 0.0);
+  sim::Forward(model_, data_);
+  placed_ = true;
+  stats_.placed_at_tick = static_cast<std::int64_t>(tick_count_);
+}
+
+// Task mode, on the first command: the arm goes to that command's IK solution (solved from the model pose until it
+// converges), the gripper to its target, at rest.
+void ClosedLoop::PlaceAtFirstCommand(std::span<const double> action) {
+  for (int solve = 0; solve < kPlacementSolves; ++solve) {
+    if (task_action_->Apply(action, data_).ik.status == sim::IkStatus::kConverged) break;
+  }
+  std::span<double> qpos = data_.qpos();
+  std::span<double> qvel = data_.qvel();
+  std::span<const double> ctrl = data_.ctrl();
+  for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
+    qpos[static_cast<std::size_t>(scored_qpos_[j])] =
+        std::clamp(ctrl[static_cast<std::size_t>(scored_actuator_[j])], lower_[j], upper_[j]);
+  }
+  std::fill(qvel.begin(), qvel.end(), 0.0);
+  sim::Forward(model_, data_);
+  task_action_->Seed(data_);
+  placed_ = true;
+  stats_.placed_at_tick = static_cast<std::int64_t>(tick_count_);
 }
 
 void ClosedLoop::Tick(std::int64_t t_ns) {
@@ -217,6 +335,7 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
       if (sample != nullptr && sample->valid) leader_values_[i] = sample->position;
     }
     device_link_->Push(device_frame_.sample_time_ns, leader_values_, leader_valid_);
+    if (!placed_ && joint_action_) PlaceAtLeader();
   }
 
   // 2. The device -> graph link, then 3. the graph.
@@ -230,22 +349,34 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
       frame.joints[i].valid = link_valid_[i] != 0;
     }
     ++stats_.frames_to_graph;
+    graph_has_frame_ = true;
   }
   const retarget::ComputeContext context{retarget::GraphTime{t_ns, t_ns}, /*reset=*/t_ns == 0,
                                          retarget::ExecutionState::kRunning};
   graph_.Compute(context);
 
-  // 4. The graph -> actuator link, then the action adapter.
-  std::span<const float> action = graph_.output(action_id_).array<float>(0);
-  for (std::size_t i = 0; i < action.size(); ++i) action_values_[i] = static_cast<double>(action[i]);
-  actuator_link_->Push(t_ns, action_values_);
+  // 4. The graph -> actuator link, then the action adapter. Until the graph has seen the leader, its action is its
+  // reset value, not a command: the follower holds where it is.
+  if (graph_has_frame_) {
+    std::span<const float> action = graph_.output(action_id_).array<float>(0);
+    for (std::size_t i = 0; i < action.size(); ++i) action_values_[i] = static_cast<double>(action[i]);
+    actuator_link_->Push(t_ns, action_values_);
+  }
   if (actuator_link_->Pop(t_ns, applied_action_, action_valid_, sample_ns)) {
     ++stats_.actions_applied;
     if (joint_action_) {
-      const sim::ActionApplyResult applied = joint_action_->Apply(applied_action_, data_);
+      const sim::ActionApplyResult applied = joint_action_->Apply(applied_action_, data_, action_excess_);
       stats_.clamped_targets += static_cast<std::int64_t>(applied.clamped);
       stats_.non_finite_targets += static_cast<std::int64_t>(applied.non_finite);
+      for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
+        const double excess = std::abs(action_excess_[static_cast<std::size_t>(scored_action_[j])]);
+        if (excess == 0.0) continue;
+        JointLimitStats& limit = stats_.limits[j];
+        ++limit.ticks_beyond;
+        limit.max_excess_rad = std::max(limit.max_excess_rad, excess);
+      }
     } else {
+      if (!placed_) PlaceAtFirstCommand(applied_action_);
       const sim::TaskActionResult result = task_action_->Apply(applied_action_, data_);
       stats_.clamped_targets += static_cast<std::int64_t>(result.apply.clamped);
       stats_.non_finite_targets += static_cast<std::int64_t>(result.apply.non_finite);
@@ -255,8 +386,10 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
       stats_.ik_max_position_error_m = std::max(stats_.ik_max_position_error_m, result.ik.position_error_m);
       stats_.ik_max_orientation_error_rad =
           std::max(stats_.ik_max_orientation_error_rad, result.ik.orientation_error_rad);
-      ee_target_ = result.X_FT;
-      has_ee_target_ = true;
+      if (result.ik.status != sim::IkStatus::kInvalidTarget) {
+        current_task_target_ = result.X_FT;
+        if (first_task_target_tick_ < 0) first_task_target_tick_ = static_cast<std::int64_t>(tick_count_);
+      }
     }
   }
 
@@ -265,41 +398,77 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
     for (std::size_t i = 0; i < ghost_->q.size(); ++i) ghost_->q[i] = leader_values_[ghost_->leader_index[i]];
     ghost_->poser.PoseGhost(ghost_->q, data_);
   }
+  bool touched_world = false;
   for (int s = 0; s < stats_.substeps; ++s) {
     sim::Step(model_, data_);
     const sim::StepWarnings warnings = sim::TakeWarnings(data_);
     for (std::size_t w = 0; w < warnings.counts.size(); ++w) stats_.mujoco_warnings[w] += warnings.counts[w];
+    touched_world = touched_world || contacts_->Count(data_) > 0;
   }
+  if (touched_world) ++stats_.world_contact_ticks;
 
-  // 6. The record. The end-effector target is the commanded pose (task mode) or, in joint mode, where the site
-  // would be at the leader's joints; the achieved pose is the site at the follower's joints.
+  RecordTick(t_ns);
+}
+
+// 6. The record: the scored joints for the recorder, the chain joints for the end-effector poses.
+void ClosedLoop::RecordTick(std::int64_t t_ns) {
   std::span<const double> ctrl = data_.ctrl();
   std::span<const double> qpos = data_.qpos();
   for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
     command_[j] = ctrl[static_cast<std::size_t>(scored_actuator_[j])];
     follower_[j] = qpos[static_cast<std::size_t>(scored_qpos_[j])];
-    if (scored_leader_[j] >= 0) leader_scored_[j] = leader_values_[static_cast<std::size_t>(scored_leader_[j])];
-  }
-  const std::vector<int>& ik_qpos = site_->qpos_addresses();
-  for (std::size_t i = 0; i < ik_q_.size(); ++i) ik_q_[i] = qpos[static_cast<std::size_t>(ik_qpos[i])];
-  site_->SetBackground(data_);
-  ee_achieved_ = site_->SitePose(ik_q_);
-  if (!task_action_) {
-    for (std::size_t i = 0; i < ik_q_.size(); ++i) {
-      if (ik_leader_[i] >= 0) ik_q_[i] = leader_values_[static_cast<std::size_t>(ik_leader_[i])];
+    const LeaderReference& reference = scored_leader_[j];
+    if (reference.leader_index >= 0) {
+      leader_scored_[j] = reference.offset + reference.gain * leader_values_[static_cast<std::size_t>(reference.leader_index)];
     }
-    ee_target_ = site_->SitePose(ik_q_);
-  } else if (!has_ee_target_) {
-    ee_target_ = ee_achieved_;
   }
+  const std::size_t chain = chain_qpos_.size();
+  const std::size_t row = tick_count_ * chain;
+  for (std::size_t i = 0; i < chain; ++i) {
+    const double follower = qpos[static_cast<std::size_t>(chain_qpos_[i])];
+    const int scored = chain_scored_[i];
+    const double command = scored >= 0 ? command_[static_cast<std::size_t>(scored)] : follower;
+    const bool has_leader = scored >= 0 && scored_leader_[static_cast<std::size_t>(scored)].leader_index >= 0;
+    chain_follower_[row + i] = follower;
+    chain_command_[row + i] = command;
+    chain_leader_[row + i] = has_leader ? leader_scored_[static_cast<std::size_t>(scored)] : command;
+  }
+  if (task_action_) task_target_[tick_count_] = current_task_target_;
   recorder_->Record(scoring::TickRecord{.t_ns = t_ns,
                                         .command = command_,
                                         .follower = follower_,
                                         .leader = recorder_->config().record_leader ? std::span<const double>(leader_scored_)
-                                                                                    : std::span<const double>(),
-                                        .ee_target = ee_target_,
-                                        .ee_achieved = ee_achieved_});
+                                                                                    : std::span<const double>()});
   ++tick_count_;
+}
+
+scoring::RunScores ClosedLoop::ComputeScores() {
+  const std::size_t ticks = recorder_->num_ticks();
+  const std::size_t chain = chain_qpos_.size();
+  site_->SetBackground(data_);
+  auto site_at = [&](const std::vector<double>& series, std::size_t k) {
+    return site_->SitePose(std::span<const double>(series).subspan(k * chain, chain));
+  };
+  std::vector<scoring::Pose> target(ticks), achieved(ticks), unclamped;
+  for (std::size_t k = 0; k < ticks; ++k) {
+    achieved[k] = site_at(chain_follower_, k);
+    if (!task_action_) {
+      target[k] = site_at(chain_command_, k);
+    } else {
+      // Before the first command there is no target: the follower holds, so its own pose stands in.
+      const bool commanded = first_task_target_tick_ >= 0 && static_cast<std::int64_t>(k) >= first_task_target_tick_;
+      target[k] = commanded ? task_target_[k] : achieved[k];
+    }
+  }
+  const bool chain_has_leader = std::any_of(chain_scored_.begin(), chain_scored_.end(), [&](int scored) {
+    return scored >= 0 && scored_leader_[static_cast<std::size_t>(scored)].leader_index >= 0;
+  });
+  if (joint_action_ && chain_has_leader) {
+    unclamped.resize(ticks);
+    for (std::size_t k = 0; k < ticks; ++k) unclamped[k] = site_at(chain_leader_, k);
+  }
+  recorder_->SetEePoses(std::move(target), std::move(achieved), std::move(unclamped));
+  return recorder_->Compute(config_.score_from_s);
 }
 
 }  // namespace tb::loop

@@ -3,17 +3,25 @@
 // The closed loop (issue 4): a leader device feeds the retargeting graph; its action drives the MuJoCo follower;
 // the run is recorded and scored.
 //
+// Before tick 0 the follower is placed (ClosedLoopConfig::initial_pose): by default where the leader is, so a run
+// scores tracking and not the follower's journey from its model pose to the leader's.
+//
 // One control tick at sim time t (the master clock: tick k is at k / control_rate_hz):
 //   1. device.Read(t)                      -> leader frame (a status, never an exception)
 //   2. device -> graph link (FaultyLink)   -> the graph's JointStateSource input, or nothing this tick
 //   3. graph.Compute(t)                    -> the "action" output
-//   4. graph -> actuator link (FaultyLink) -> JointAction (joint targets) or TaskAction (IK) writes ctrl
-//   5. the ghost leader is posed from the leader's joints; `substeps` mj_step calls; warnings collected
-//   6. the recorder stores t, leader, command (ctrl) and follower (qpos) per joint, and end-effector poses
+//   4. graph -> actuator link (FaultyLink) -> JointAction (joint targets) or TaskAction (IK) writes ctrl; targets
+//      beyond a joint's range are clamped and counted per joint
+//   5. the ghost leader is posed from the leader's joints; `substeps` mj_step calls; warnings and contacts with
+//      the world body counted
+//   6. the recorder stores t, leader, command (ctrl) and follower (qpos) per joint; the end-effector chain's
+//      joints are kept too, and ComputeScores() turns them into poses after the run (kinematics is not the
+//      loop's job)
 //
 // Deterministic: the same inputs and seeds give bit-identical series and scores. Nothing allocates per tick once
 // the loop is built (the recorder, links and adapters preallocate for the whole run).
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -24,6 +32,9 @@
 #include "devices/leader_device.h"
 #include "retarget/graph/graph.h"
 #include "sim/loop/faults.h"
+#include "sim/mujoco/actuators.h"
+#include "sim/mujoco/contacts.h"
+#include "sim/mujoco/ik.h"
 #include "sim/mujoco/joint_action.h"
 #include "sim/mujoco/model.h"
 #include "sim/mujoco/task_action.h"
@@ -53,9 +64,24 @@ struct ClosedLoopConfig {
   /// Pose the scene's ghost leader (if it has one) from the leader's joints, for a video overlay. Off by default:
   /// nothing renders it yet, and it costs about 1% of a tick.
   bool pose_ghost = false;
-  /// Joints whose units differ between leader and follower (e.g. a gripper in [0, 1] vs rad): scored per joint
-  /// but left out of the aggregate.
+  /// Joints left out of the aggregate (scored per joint): the gripper, whose range and speed are not the arm's.
   std::vector<std::string> unaggregated_joints = {"gripper"};
+  /// Where the follower starts: "leader" (joint mode: every scored joint at the leader's first valid sample mapped
+  /// through the pipeline's affine and clamped to its range, ctrl the same; task mode: the IK solution of the first
+  /// commanded pose), "zero" (the model's qpos0) or the name of one of the scene's keyframes ("home", "rest").
+  std::string initial_pose = "leader";
+  /// The settle window: scores start this many seconds after the first tick (timeseries.csv keeps every tick).
+  double score_from_s = 0.0;
+};
+
+/// Parses --initial-pose for `model`: "leader", "zero" or one of its keyframes. @throws std::exception listing them.
+void CheckInitialPose(std::string_view initial_pose, const sim::Model& model);
+
+/// How far the action asked one joint beyond the follower's range.
+struct JointLimitStats {
+  std::string joint;
+  std::int64_t ticks_beyond = 0;  ///< ticks on which the applied target lay outside the actuator's range
+  double max_excess_rad = 0.0;    ///< the largest distance beyond it (rad or m), >= 0
 };
 
 /// What happened during a run besides the scores.
@@ -69,7 +95,10 @@ struct ClosedLoopStats {
   FaultCounters actuator_link;
   std::int64_t frames_to_graph = 0;      ///< ticks on which the graph got a new leader frame
   std::int64_t actions_applied = 0;      ///< ticks on which a new action reached the actuators
-  std::int64_t clamped_targets = 0;      ///< action entries clamped to a ctrlrange
+  std::int64_t clamped_targets = 0;      ///< action entries clamped to a ctrlrange (all joints, all ticks)
+  std::vector<JointLimitStats> limits;   ///< per scored joint (joint mode; task mode: the IK keeps joints in range)
+  std::int64_t world_contact_ticks = 0;  ///< ticks that ended with the arm touching the world body (table, floor)
+  std::int64_t placed_at_tick = -1;      ///< initial_pose "leader": the tick the follower was placed at; -1: not
   std::int64_t non_finite_targets = 0;   ///< action entries ignored because not finite
   std::int64_t ik_not_converged = 0;     ///< task mode
   double ik_max_position_error_m = 0.0;  ///< task mode
@@ -87,10 +116,16 @@ class ClosedLoop {
   ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, retarget::Graph& graph, const sim::Model& model);
   ~ClosedLoop();
 
-  /// Runs the whole duration from the model's initial state (keyframe "home" if the scene has one). Opens the
-  /// device if needed and (re-)activates it, so that every run replays its stream from the start; the fault links
-  /// restart from their seeds. Device counters in stats() are the device's lifetime counters.
+  /// Runs the whole duration from the initial pose. Opens the device if needed and (re-)activates it, so that every
+  /// run replays its stream from the start; the fault links restart from their seeds. Device counters in stats()
+  /// are the device's lifetime counters. Actions reach the follower only once the graph has had a leader frame.
   void Run();
+
+  /// Computes the end-effector poses of the run from its recorded joints (the target: the commanded pose in task
+  /// mode, the site at the clamped command in joint mode; the unclamped target in joint mode: the site at the
+  /// leader's mapped joints; achieved: the site at the follower's joints) and scores the run from
+  /// config().score_from_s. Call after Run(); allocates.
+  scoring::RunScores ComputeScores();
 
   const ClosedLoopConfig& config() const { return config_; }
   const ClosedLoopStats& stats() const { return stats_; }
@@ -102,10 +137,16 @@ class ClosedLoop {
   }
   /// The scored joints, in recorder order.
   const std::vector<std::string>& scored_joints() const { return scored_joints_; }
+  /// The follower joints of the end-effector chain, in the order of the chain series below.
+  const std::vector<std::string>& chain_joints() const;
   const std::vector<std::string>& action_labels() const { return action_labels_; }
 
  private:
   void Tick(std::int64_t t_ns);
+  void ResolveLeaderReferences();
+  void PlaceAtLeader();
+  void PlaceAtFirstCommand(std::span<const double> action);
+  void RecordTick(std::int64_t t_ns);
 
   ClosedLoopConfig config_;
   devices::LeaderDevice& device_;
@@ -117,7 +158,8 @@ class ClosedLoop {
   std::vector<std::string> action_labels_;
   std::optional<sim::JointAction> joint_action_;
   std::optional<sim::TaskAction> task_action_;
-  std::unique_ptr<sim::DifferentialIk> site_;  // end-effector poses for scoring (joint mode too)
+  std::unique_ptr<sim::DifferentialIk> site_;  // the end-effector site's kinematics, for scoring (joint mode too)
+  std::unique_ptr<sim::WorldContactCounter> contacts_;
   struct Ghost;
   std::unique_ptr<Ghost> ghost_;
   std::unique_ptr<FaultyLink> device_link_;
@@ -128,8 +170,18 @@ class ClosedLoop {
   std::vector<std::string> scored_joints_;
   std::vector<int> scored_actuator_;        // per scored joint: actuator id
   std::vector<int> scored_qpos_;            // per scored joint: qpos address
-  std::vector<int> scored_leader_;          // per scored joint: index into leader_joints_, or -1
-  std::vector<int> ik_leader_;              // per IK joint: index into leader_joints_, or -1
+  // The leader in the follower's units, per scored joint: offset + gain * leader_values_[index]; index -1: none.
+  struct LeaderReference {
+    int leader_index = -1;
+    double gain = 1.0;
+    double offset = 0.0;
+  };
+  std::vector<LeaderReference> scored_leader_;
+  std::vector<std::string> leader_omitted_;  // per scored joint: why it has no leader reference, or empty
+  std::vector<double> lower_, upper_;        // per scored joint: its joint range (placement clamps to it)
+  std::vector<int> chain_scored_;            // per chain joint: index into the scored joints, or -1
+  std::vector<int> chain_qpos_;              // per chain joint: qpos address
+  std::vector<int> scored_action_;           // joint mode, per scored joint: index into the action
   ClosedLoopStats stats_;
   // Per-tick scratch, sized once.
   JointStateFrame device_frame_;
@@ -143,10 +195,16 @@ class ClosedLoop {
   std::vector<double> command_;
   std::vector<double> follower_;
   std::vector<double> leader_scored_;
-  std::vector<double> ik_q_;
-  std::array<double, 7> ee_target_{};
-  std::array<double, 7> ee_achieved_{};
-  bool has_ee_target_ = false;
+  std::vector<double> action_excess_;
+  bool graph_has_frame_ = false;  // the graph has had a leader frame this run: actions may reach the follower
+  bool placed_ = false;           // the initial pose is settled (placed at the leader, or not "leader")
+  // Per tick, sized for the whole run: the chain joints (ticks x chain, row-major) for the end-effector poses.
+  std::vector<double> chain_command_;
+  std::vector<double> chain_follower_;
+  std::vector<double> chain_leader_;
+  std::vector<std::array<double, 7>> task_target_;  // task mode: the commanded site pose X_FT per tick
+  std::array<double, 7> current_task_target_{};     // task mode: the last command's X_FT
+  std::int64_t first_task_target_tick_ = -1;        // task mode: the tick of the first command; -1: none yet
   std::vector<double> ik_position_residual_;     // per tick, sized for the whole run
   std::vector<double> ik_orientation_residual_;
   std::size_t tick_count_ = 0;

@@ -35,12 +35,20 @@ json ToJson(const scoring::TrackingScores& t) {
 
 json Optional(const std::optional<double>& value) { return value ? json(*value) : json(nullptr); }
 
+json ToJson(const scoring::PoseScores& ee) {
+  return {{"position_mm", ToJson(ee.error.position_mm)},
+          {"orientation_deg", ToJson(ee.error.orientation_deg)},
+          {"target_ldj", Optional(ee.target_ldj)},
+          {"achieved_ldj", Optional(ee.achieved_ldj)}};
+}
+
 json ToJson(const scoring::RunScores& scores) {
   json joints = json::array();
   for (const scoring::JointScores& joint : scores.joints) {
     joints.push_back({{"name", joint.name},
                       {"command_vs_follower", ToJson(joint.command_vs_follower)},
                       {"leader_vs_follower", joint.leader_vs_follower ? ToJson(*joint.leader_vs_follower) : json()},
+                      {"leader_omitted", joint.leader_omitted.empty() ? json() : json(joint.leader_omitted)},
                       {"command_ldj", Optional(joint.command_ldj)},
                       {"follower_ldj", Optional(joint.follower_ldj)},
                       {"command_jumps", joint.command_jumps},
@@ -50,18 +58,16 @@ json ToJson(const scoring::RunScores& scores) {
                         {"stalled_intervals", joint.stalls.stalled_intervals},
                         {"longest_s", joint.stalls.longest_s}}}});
   }
-  json out = {{"num_ticks", scores.num_ticks},
+  json out = {{"score_from_s", scores.score_from_s},
+              {"first_scored_tick", scores.first_scored_tick},
+              {"num_ticks", scores.num_ticks},
               {"duration_s", scores.duration_s},
               {"joints", joints},
               {"aggregate_command_vs_follower", ToJson(scores.aggregate_command_vs_follower)},
               {"aggregate_leader_vs_follower",
                scores.aggregate_leader_vs_follower ? ToJson(*scores.aggregate_leader_vs_follower) : json()}};
-  if (scores.ee) {
-    out["ee"] = {{"position_mm", ToJson(scores.ee->error.position_mm)},
-                 {"orientation_deg", ToJson(scores.ee->error.orientation_deg)},
-                 {"target_ldj", Optional(scores.ee->target_ldj)},
-                 {"achieved_ldj", Optional(scores.ee->achieved_ldj)}};
-  }
+  if (scores.ee) out["ee"] = ToJson(*scores.ee);
+  if (scores.ee_vs_unclamped_target) out["ee_vs_unclamped_target"] = ToJson(*scores.ee_vs_unclamped_target);
   const scoring::CadenceStats& c = scores.cadence;
   out["cadence"] = {{"num_intervals", c.num_intervals}, {"nominal_period_s", c.nominal_period_s},
                     {"mean_s", c.mean_s},               {"p95_s", c.p95_s},
@@ -98,7 +104,13 @@ json StatsToJson(const ClosedLoopStats& s) {
   for (int i = 0; i < 5; ++i) {
     statuses[std::string(devices::ReadStatusName(static_cast<devices::ReadStatus>(i)))] = s.device_statuses[i];
   }
+  json limits = json::object();
+  for (const JointLimitStats& limit : s.limits) {
+    limits[limit.joint] = {{"ticks_beyond", limit.ticks_beyond},
+                           {"max_excess_deg", limit.max_excess_rad * 180.0 / std::numbers::pi}};
+  }
   return {{"ticks", s.ticks},
+          {"placed_at_tick", s.placed_at_tick},
           {"substeps", s.substeps},
           {"timestep_s", s.timestep_s},
           {"device_read_statuses", statuses},
@@ -115,6 +127,8 @@ json StatsToJson(const ClosedLoopStats& s) {
           {"frames_to_graph", s.frames_to_graph},
           {"actions_applied", s.actions_applied},
           {"clamped_targets", s.clamped_targets},
+          {"limit_excess", limits},
+          {"world_contact_ticks", s.world_contact_ticks},
           {"non_finite_targets", s.non_finite_targets},
           {"ik_not_converged", s.ik_not_converged},
           {"ik_max_position_error_m", s.ik_max_position_error_m},
@@ -134,6 +148,8 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
     out << ",command_" << joint << ",follower_" << joint;
   }
   out << ",ee_position_error_mm,ee_orientation_error_deg";
+  std::span<const scoring::Pose> unclamped = recorder.ee_unclamped_target();
+  if (!unclamped.empty()) out << ",ee_unclamped_position_error_mm";
   const bool task = loop.config().action_mode == ActionMode::kTask;
   if (task) out << ",ik_residual_mm,ik_residual_deg";
   out << "\n";
@@ -151,8 +167,13 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
       if (has_leader) out << ',' << leader(row, col);
       out << ',' << command(row, col) << ',' << follower(row, col);
     }
-    out << ',' << scoring::PositionErrorMm(target[k], achieved[k]) << ','
-        << scoring::OrientationErrorDeg(target[k], achieved[k]);
+    if (!target.empty()) {
+      out << ',' << scoring::PositionErrorMm(target[k], achieved[k]) << ','
+          << scoring::OrientationErrorDeg(target[k], achieved[k]);
+    } else {
+      out << ",,";
+    }
+    if (!unclamped.empty()) out << ',' << scoring::PositionErrorMm(unclamped[k], achieved[k]);
     if (task) {
       out << ',' << loop.ik_position_residual_m()[k] * 1e3 << ','
           << loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
@@ -192,6 +213,8 @@ void WriteRunOutputs(const std::filesystem::path& directory, const RunDescriptio
   run["action_output"] = config.action_output;
   run["action_labels"] = loop.action_labels();
   run["scored_joints"] = loop.scored_joints();
+  run["initial_pose"] = config.initial_pose;
+  run["score_from_s"] = config.score_from_s;
   run["device_faults"] = ToJson(config.device_faults);
   run["actuator_faults"] = ToJson(config.actuator_faults);
   report["configuration"] = run;
@@ -207,38 +230,63 @@ void WriteRunOutputs(const std::filesystem::path& directory, const RunDescriptio
 
 std::string FormatSummary(const ClosedLoop& loop, const scoring::RunScores& scores) {
   std::ostringstream out;
+  const ClosedLoopStats& s = loop.stats();
+  const ClosedLoopConfig& config = loop.config();
+  out << "initial pose " << config.initial_pose;
+  if (config.initial_pose == "leader") {
+    out << (s.placed_at_tick >= 0 ? " (placed at tick " + std::to_string(s.placed_at_tick) + ")" : " (never placed)");
+  }
+  out << "; scored from " << Format("%.3g", scores.score_from_s) << " s (" << scores.num_ticks << " of " << s.ticks
+      << " ticks)\n";
   const bool has_leader = scores.aggregate_leader_vs_follower.has_value();
   out << "joint           command->follower (mrad)             lag ms (corr)";
-  if (has_leader) out << "      leader->follower rmse (mrad)";
-  out << "\n                rmse     mae      max      p95\n";
+  if (has_leader) out << "      leader->follower";
+  out << "   beyond range";
+  out << "\n                rmse     mae      max      p95                         ";
+  if (has_leader) out << "      rmse (mrad)     ";
+  out << "   ticks  max deg\n";
   auto row = [&](const std::string& name, const scoring::TrackingScores& cmd,
-                 const std::optional<scoring::TrackingScores>& leader) {
+                 const std::optional<scoring::TrackingScores>& leader, const JointLimitStats* limit) {
     char label[32];
     std::snprintf(label, sizeof(label), "%-14s", name.c_str());
+    char lag[40];
+    std::snprintf(lag, sizeof(lag), "%-22s", LagCell(cmd.lag).c_str());
     out << label << Format("%8.2f", cmd.error.rmse * 1e3) << Format(" %8.2f", cmd.error.mae * 1e3)
-        << Format(" %8.2f", cmd.error.max_abs * 1e3) << Format(" %8.2f", cmd.error.p95_abs * 1e3) << "   "
-        << LagCell(cmd.lag);
-    if (leader) out << "      " << Format("%8.2f", leader->error.rmse * 1e3);
+        << Format(" %8.2f", cmd.error.max_abs * 1e3) << Format(" %8.2f", cmd.error.p95_abs * 1e3) << "   " << lag;
+    if (has_leader) out << "      " << (leader ? Format("%8.2f", leader->error.rmse * 1e3) : std::string("       -")) << "       ";
+    if (limit != nullptr) {
+      out << Format("   %5.0f", static_cast<double>(limit->ticks_beyond)) << Format("  %7.2f", limit->max_excess_rad * 180.0 / std::numbers::pi);
+    }
     out << '\n';
   };
+  for (std::size_t j = 0; j < scores.joints.size(); ++j) {
+    const scoring::JointScores& joint = scores.joints[j];
+    const JointLimitStats* limit = j < s.limits.size() ? &s.limits[j] : nullptr;
+    row(joint.name, joint.command_vs_follower, joint.leader_vs_follower,
+        config.action_mode == ActionMode::kJoint ? limit : nullptr);
+  }
+  row("aggregate", scores.aggregate_command_vs_follower, scores.aggregate_leader_vs_follower, nullptr);
   for (const scoring::JointScores& joint : scores.joints) {
-    row(joint.name, joint.command_vs_follower, joint.leader_vs_follower);
+    if (has_leader && !joint.leader_omitted.empty()) {
+      out << "  (" << joint.name << ": leader not scored: " << joint.leader_omitted << ")\n";
+    }
   }
-  row("aggregate", scores.aggregate_command_vs_follower, scores.aggregate_leader_vs_follower);
-  if (scores.ee) {
-    out << "end effector:   position rmse " << Format("%.2f", scores.ee->error.position_mm.rmse) << " mm (max "
-        << Format("%.2f", scores.ee->error.position_mm.max_abs) << "), orientation rmse "
-        << Format("%.2f", scores.ee->error.orientation_deg.rmse) << " deg (max "
-        << Format("%.2f", scores.ee->error.orientation_deg.max_abs) << ")\n";
-  }
-  const ClosedLoopStats& s = loop.stats();
+  auto ee_line = [&](const char* label, const scoring::PoseScores& ee) {
+    out << label << "position rmse " << Format("%.2f", ee.error.position_mm.rmse) << " mm (max "
+        << Format("%.2f", ee.error.position_mm.max_abs) << "), orientation rmse "
+        << Format("%.2f", ee.error.orientation_deg.rmse) << " deg (max "
+        << Format("%.2f", ee.error.orientation_deg.max_abs) << ")\n";
+  };
+  if (scores.ee) ee_line("end effector:   ", *scores.ee);
+  if (scores.ee_vs_unclamped_target) ee_line("  vs unclamped leader target: ", *scores.ee_vs_unclamped_target);
   out << "ticks " << s.ticks << " x " << s.substeps << " substeps; frames to graph " << s.frames_to_graph
       << ", actions applied " << s.actions_applied << "; dropped device/actuator samples " << s.device_link.dropped
-      << "/" << s.actuator_link.dropped << "; clamped targets " << s.clamped_targets;
+      << "/" << s.actuator_link.dropped << "; clamped targets " << s.clamped_targets << "; ticks touching the world "
+      << s.world_contact_ticks;
   std::int64_t warnings = 0;
   for (std::int64_t w : s.mujoco_warnings) warnings += w;
   out << "; MuJoCo warnings " << warnings;
-  if (loop.config().action_mode == ActionMode::kTask) {
+  if (config.action_mode == ActionMode::kTask) {
     out << "; IK not converged " << s.ik_not_converged << " (max residual "
         << Format("%.2f", s.ik_max_position_error_m * 1e3) << " mm)";
   }

@@ -5,6 +5,7 @@ find_package(mujoco REQUIRED CONFIG)
 
 add_library(tb_sim
   actuators.cc
+  contacts.cc
   ghost.cc
   ik.cc
   joint_action.cc

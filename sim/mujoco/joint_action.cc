@@ -29,20 +29,26 @@ JointAction::JointAction(const Model& model, std::vector<std::string> labels)
                   "; actuated joints: ", FormatNameList(actuators.joint_names()));
 }
 
-ActionApplyResult JointAction::Apply(std::span<const double> action, Data& data) const {
+ActionApplyResult JointAction::Apply(std::span<const double> action, Data& data, std::span<double> excess) const {
   TB_THROW_UNLESS(action.size() == labels_.size(), "sim::JointAction::Apply(): action size: expected ",
                   labels_.size(), ", got ", action.size());
+  TB_THROW_UNLESS(excess.empty() || excess.size() == labels_.size(), "sim::JointAction::Apply(): excess has ",
+                  excess.size(), " entries; expected none or ", labels_.size());
   TB_THROW_UNLESS(data.model_id() == model_id_, "sim::JointAction::Apply(): data belongs to another model");
   ActionApplyResult result;
   const std::span<double> ctrl = data.ctrl();
   for (std::size_t i = 0; i < action.size(); ++i) {
     const double value = action[i];
+    if (!excess.empty()) excess[i] = 0.0;
     if (!std::isfinite(value)) {
       ++result.non_finite;
       continue;
     }
     const double clamped = std::clamp(value, lower_[i], upper_[i]);
-    if (clamped != value) ++result.clamped;
+    if (clamped != value) {
+      ++result.clamped;
+      if (!excess.empty()) excess[i] = value - clamped;
+    }
     ctrl[static_cast<std::size_t>(actuator_ids_[i])] = clamped;
   }
   return result;

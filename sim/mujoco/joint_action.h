@@ -35,9 +35,12 @@ class JointAction {
   const std::vector<int>& actuator_ids() const { return actuator_ids_; }
 
   /// Writes action[i] (rad or m) to ctrl[actuator_ids()[i]], clamped to the ctrlrange; non-finite entries are
-  /// skipped and counted. Does not allocate.
-  /// @throws std::exception if action.size() != size() ("expected N, got M") or `data` belongs to another model.
-  ActionApplyResult Apply(std::span<const double> action, Data& data) const;
+  /// skipped and counted. When `excess` is given (size() entries), excess[i] is how far action[i] lay beyond its
+  /// range: action - upper above it, action - lower (negative) below it, 0 inside it or when not finite.
+  /// Does not allocate.
+  /// @throws std::exception if action.size() != size() ("expected N, got M"), excess is neither empty nor size()
+  ///         long, or `data` belongs to another model.
+  ActionApplyResult Apply(std::span<const double> action, Data& data, std::span<double> excess = {}) const;
 
  private:
   std::uint64_t model_id_;

@@ -156,6 +156,23 @@ std::vector<std::string> Model::GainPresetNames() const {
   return names;
 }
 
+std::vector<std::string> Model::KeyframeNames() const {
+  const mjModel* m = model_.get();
+  std::vector<std::string> names;
+  for (int k = 0; k < m->nkey; ++k) names.emplace_back(m->names + m->name_keyadr[k]);
+  return names;
+}
+
+std::optional<double> Model::KeyframeJointPosition(std::string_view key, std::string_view joint) const {
+  const mjModel* m = model_.get();
+  const std::optional<int> key_id = FindId("key", key);
+  const std::optional<int> joint_id = FindId("joint", joint);
+  if (!key_id || !joint_id) return std::nullopt;
+  const int type = m->jnt_type[*joint_id];
+  if (type != mjJNT_HINGE && type != mjJNT_SLIDE) return std::nullopt;
+  return m->key_qpos[*key_id * m->nq + m->jnt_qposadr[*joint_id]];
+}
+
 void Model::ApplyGainPreset(const std::string& name) {
   mjModel* m = model_.get();
   const std::string full_name = kGainPresetPrefix + name;
@@ -249,12 +266,8 @@ void Reset(const Model& model, Data& data, std::string_view keyframe) {
     mj_resetData(m, data.raw());
   } else {
     const std::optional<int> key = model.FindId("key", keyframe);
-    if (!key) {
-      std::vector<std::string> keys;
-      for (int k = 0; k < m->nkey; ++k) keys.emplace_back(m->names + m->name_keyadr[k]);
-      TB_THROW("sim::Reset(): '", model.source(), "' has no keyframe '", keyframe, "'; it has ",
-               FormatNameList(keys));
-    }
+    TB_THROW_UNLESS(key.has_value(), "sim::Reset(): '", model.source(), "' has no keyframe '", keyframe,
+                    "'; it has ", FormatNameList(model.KeyframeNames()));
     mj_resetDataKeyframe(m, data.raw(), *key);
   }
   mj_forward(m, data.raw());

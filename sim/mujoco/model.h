@@ -86,6 +86,10 @@ class Model {
 
   /// The gain presets the file declares (names after "gain_preset:").
   std::vector<std::string> GainPresetNames() const;
+  /// The keyframes' names, in the file's order.
+  std::vector<std::string> KeyframeNames() const;
+  /// The position of hinge or slide joint `joint` in keyframe `key`; nullopt if either does not exist.
+  std::optional<double> KeyframeJointPosition(std::string_view key, std::string_view joint) const;
 
   /// Id of the named MuJoCo object, or none. `type` is one of "body", "joint", "site", "actuator", "camera",
   /// "geom", "key". @throws std::exception for another type.

@@ -22,15 +22,19 @@ double StandardDeviation(const std::vector<double>& values) {
   return std::sqrt(sum_sq / static_cast<double>(values.size()));
 }
 
-// Pearson correlation of x[k] and y[k + lag] over their overlap, k = 0 .. size - lag - 1. Means and norms are taken
+// Pearson correlation of x[k] and y[k + lag] over their overlap (lag may be negative). Means and norms are taken
 // over the overlap only, so the value is a true correlation in [-1, 1] for every lag.
-double OverlapCorrelation(const std::vector<double>& x, const std::vector<double>& y, std::size_t lag) {
-  const std::size_t n = x.size() - lag;
+double OverlapCorrelation(const std::vector<double>& x, const std::vector<double>& y, std::ptrdiff_t lag) {
+  const std::size_t shift = static_cast<std::size_t>(lag < 0 ? -lag : lag);
+  const std::size_t n = x.size() - shift;
+  // x_at(k) and y_at(k) are the k-th pair of the overlap.
+  const std::size_t x_start = lag < 0 ? shift : 0;
+  const std::size_t y_start = lag < 0 ? 0 : shift;
   double mean_x = 0.0;
   double mean_y = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
-    mean_x += x[k];
-    mean_y += y[k + lag];
+    mean_x += x[x_start + k];
+    mean_y += y[y_start + k];
   }
   mean_x /= static_cast<double>(n);
   mean_y /= static_cast<double>(n);
@@ -38,8 +42,8 @@ double OverlapCorrelation(const std::vector<double>& x, const std::vector<double
   double sxx = 0.0;
   double syy = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
-    const double dx = x[k] - mean_x;
-    const double dy = y[k + lag] - mean_y;
+    const double dx = x[x_start + k] - mean_x;
+    const double dy = y[y_start + k] - mean_y;
     sxy += dx * dy;
     sxx += dx * dx;
     syy += dy * dy;
@@ -80,6 +84,8 @@ LagEstimate EstimateLag(std::span<const std::int64_t> t_ns, const Eigen::Ref<con
   }
   TB_THROW_UNLESS(std::isfinite(config.max_lag_s) && config.max_lag_s >= 0.0, kCaller, "(): max_lag_s is ",
                   config.max_lag_s, "; expected a finite value >= 0");
+  TB_THROW_UNLESS(std::isfinite(config.min_lag_s) && config.min_lag_s <= 0.0, kCaller, "(): min_lag_s is ",
+                  config.min_lag_s, "; expected a finite value <= 0");
   TB_THROW_UNLESS(std::isfinite(config.resample_step_s) && config.resample_step_s >= 0.0, kCaller,
                   "(): resample_step_s is ", config.resample_step_s, "; expected >= 0 (0: the median interval)");
 
@@ -88,21 +94,26 @@ LagEstimate EstimateLag(std::span<const std::int64_t> t_ns, const Eigen::Ref<con
   LagEstimate estimate;
   estimate.step_s = static_cast<double>(step_ns) / kNsPerS;
   // The small epsilon keeps a window that is an exact multiple of the step (500 ms at 100 Hz) from losing its end.
-  const auto max_lag = static_cast<std::size_t>(std::floor(config.max_lag_s / estimate.step_s + 1e-9));
+  const auto max_lag = static_cast<std::ptrdiff_t>(std::floor(config.max_lag_s / estimate.step_s + 1e-9));
+  const auto min_lag = -static_cast<std::ptrdiff_t>(std::floor(-config.min_lag_s / estimate.step_s + 1e-9));
+  const auto widest = static_cast<std::size_t>(std::max(max_lag, -min_lag));
 
-  std::vector<double> mean_curve(max_lag + 1, 0.0);
+  // mean_curve[i] is r(min_lag + i).
+  std::vector<double> mean_curve(static_cast<std::size_t>(max_lag - min_lag + 1), 0.0);
   int moving_columns = 0;
   for (Eigen::Index j = 0; j < reference.cols(); ++j) {
     const UniformSeries x = ResampleUniform(t_ns, Column(reference, j), step_ns);
     const UniformSeries y = ResampleUniform(t_ns, Column(response, j), step_ns);
     const std::size_t size = x.values.size();
     // Under half the series in the overlap, the correlation at long lags rests on too few samples to trust.
-    if (size < 4 || size - std::min(size, max_lag) < size / 2) return estimate;
+    if (size < 4 || size - std::min(size, widest) < size / 2) return estimate;
     if (StandardDeviation(x.values) < config.min_signal_std || StandardDeviation(y.values) < config.min_signal_std) {
       continue;
     }
     ++moving_columns;
-    for (std::size_t lag = 0; lag <= max_lag; ++lag) mean_curve[lag] += OverlapCorrelation(x.values, y.values, lag);
+    for (std::ptrdiff_t lag = min_lag; lag <= max_lag; ++lag) {
+      mean_curve[static_cast<std::size_t>(lag - min_lag)] += OverlapCorrelation(x.values, y.values, lag);
+    }
   }
   if (moving_columns == 0) {
     estimate.status = LagStatus::kStillSignal;
@@ -117,21 +128,22 @@ LagEstimate EstimateLag(std::span<const std::int64_t> t_ns, const Eigen::Ref<con
     estimate.status = LagStatus::kLowCorrelation;
     return estimate;
   }
-  if (best == max_lag && max_lag > 0) {
+  const std::size_t last = mean_curve.size() - 1;
+  if (last > 0 && (best == 0 || best == last)) {
     estimate.status = LagStatus::kPeakAtWindowEdge;
     return estimate;
   }
   // Sub-step refinement: the vertex of the parabola through the peak and its neighbours. A pure delay of 120 ms
   // is 10.8 steps at 90 Hz; without this the estimate could only be 10 or 11 steps.
   double offset = 0.0;
-  if (best > 0 && best < max_lag) {
+  if (best > 0 && best < last) {
     const double left = mean_curve[best - 1];
     const double right = mean_curve[best + 1];
     const double curvature = left - 2.0 * mean_curve[best] + right;
     if (curvature < 0.0) offset = std::clamp(0.5 * (left - right) / curvature, -0.5, 0.5);
   }
   estimate.status = LagStatus::kOk;
-  estimate.lag_s = (static_cast<double>(best) + offset) * estimate.step_s;
+  estimate.lag_s = (static_cast<double>(static_cast<std::ptrdiff_t>(best) + min_lag) + offset) * estimate.step_s;
   return estimate;
 }
 
@@ -150,15 +162,16 @@ double LagCompensatedRmse(std::span<const std::int64_t> t_ns, std::span<const do
   internal::CheckTimestamps(kCaller, t_ns, 2);
   internal::CheckFinite(kCaller, "reference", reference);
   internal::CheckFinite(kCaller, "response", response);
-  TB_THROW_UNLESS(std::isfinite(lag_s) && lag_s >= 0.0, kCaller, "(): lag_s is ", lag_s,
-                  "; expected a finite value >= 0");
+  TB_THROW_UNLESS(std::isfinite(lag_s), kCaller, "(): lag_s is ", lag_s, "; expected a finite value");
   const double shift_ns = lag_s * kNsPerS;
+  const auto first = static_cast<double>(t_ns.front());
   const auto last = static_cast<double>(t_ns.back());
   double sum_sq = 0.0;
   std::size_t count = 0;
   std::size_t cursor = 0;
   for (std::size_t k = 0; k < t_ns.size(); ++k) {
     const double t = static_cast<double>(t_ns[k]) + shift_ns;
+    if (t < first) continue;  // a leading response (negative lag) has no sample before the series
     if (t > last) break;
     const double raw = reference[k] - internal::InterpolateAt(t_ns, response, t, cursor);
     const double e = is_angle ? WrapAngle(raw) : raw;

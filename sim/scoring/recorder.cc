@@ -10,8 +10,6 @@
 namespace tb::scoring {
 namespace {
 
-constexpr std::size_t kPoseSize = 7;
-
 // A sample span of a tick: `expected` values, all finite; an unrecorded stream must be left empty.
 void CheckTickSpan(std::string_view what, std::span<const double> values, std::size_t expected, std::size_t tick,
                    const std::vector<JointSpec>& joints) {
@@ -20,9 +18,7 @@ void CheckTickSpan(std::string_view what, std::span<const double> values, std::s
                   expected == 0 ? " (it is not recorded: enable it in RecorderConfig)" : "");
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
-      // Name the joint for joint vectors; poses have no joint names.
-      const std::string_view label = what.starts_with("ee_") ? std::string_view("pose element") : joints[i].name;
-      TB_THROW("Recorder::Record(): tick ", tick, ": ", what, " ", label, " [", i, "] is ", values[i],
+      TB_THROW("Recorder::Record(): tick ", tick, ": ", what, " ", joints[i].name, " [", i, "] is ", values[i],
                "; samples must be finite");
     }
   }
@@ -32,14 +28,17 @@ std::span<const double> Column(const Eigen::Ref<const Eigen::MatrixXd>& m, std::
   return {m.col(static_cast<Eigen::Index>(j)).data(), static_cast<std::size_t>(m.rows())};
 }
 
-// Scores `reference` against `follower`, per joint and pooled over the in_aggregate joints.
+// Scores `reference` against `follower`, per joint and pooled over the in_aggregate joints; joints whose `scored`
+// entry is false are skipped (their per_joint entry is left default).
 void ScoreTracking(std::span<const std::int64_t> t_ns, const Eigen::Ref<const Eigen::MatrixXd>& reference,
                    const Eigen::Ref<const Eigen::MatrixXd>& follower, const std::vector<JointSpec>& joints,
-                   const LagConfig& lag_config, std::vector<TrackingScores>& per_joint, TrackingScores& aggregate) {
+                   const std::vector<bool>& scored, const LagConfig& lag_config,
+                   std::vector<TrackingScores>& per_joint, TrackingScores& aggregate) {
   per_joint.resize(joints.size());
   std::vector<double> pooled_errors;
   std::vector<std::size_t> pooled_joints;
   for (std::size_t j = 0; j < joints.size(); ++j) {
+    if (!scored[j]) continue;
     const std::span<const double> ref = Column(reference, j);
     const std::span<const double> fol = Column(follower, j);
     const std::vector<double> errors = TrackingErrors(ref, fol, joints[j].is_angle);
@@ -81,6 +80,19 @@ void ScoreTracking(std::span<const std::int64_t> t_ns, const Eigen::Ref<const Ei
   aggregate.lag_compensated_rmse = std::sqrt(sum_sq / static_cast<double>(pooled_joints.size()));
 }
 
+void CheckPoseSeries(std::string_view what, const std::vector<Pose>& poses, std::size_t expected) {
+  TB_THROW_UNLESS(poses.size() == expected, "Recorder::SetEePoses(): ", what, " has ", poses.size(),
+                  " poses; expected one per recorded tick (", expected, ")");
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    for (double value : poses[k]) {
+      TB_THROW_UNLESS(std::isfinite(value), "Recorder::SetEePoses(): ", what, " at tick ", k, " has a non-finite value");
+    }
+  }
+}
+
+PoseScores ScorePoses(std::span<const std::int64_t> t, std::span<const Pose> target, std::span<const Pose> achieved,
+                      const SmoothnessConfig& smoothness);
+
 Eigen::MatrixXd Positions(std::span<const Pose> poses) {
   Eigen::MatrixXd positions(static_cast<Eigen::Index>(poses.size()), 3);
   for (std::size_t k = 0; k < poses.size(); ++k) {
@@ -107,10 +119,22 @@ Recorder::Recorder(RecorderConfig config) : config_(std::move(config)) {
   command_.resize(capacity, num_joints);
   follower_.resize(capacity, num_joints);
   leader_.resize(config_.record_leader ? capacity : 0, num_joints);
-  if (config_.record_ee_pose) {
-    ee_target_.resize(config_.capacity_ticks);
-    ee_achieved_.resize(config_.capacity_ticks);
-  }
+}
+
+void Recorder::Clear() {
+  num_ticks_ = 0;
+  ee_target_.clear();
+  ee_achieved_.clear();
+  ee_unclamped_target_.clear();
+}
+
+void Recorder::SetEePoses(std::vector<Pose> target, std::vector<Pose> achieved, std::vector<Pose> unclamped_target) {
+  CheckPoseSeries("target", target, num_ticks_);
+  CheckPoseSeries("achieved", achieved, num_ticks_);
+  if (!unclamped_target.empty()) CheckPoseSeries("unclamped_target", unclamped_target, num_ticks_);
+  ee_target_ = std::move(target);
+  ee_achieved_ = std::move(achieved);
+  ee_unclamped_target_ = std::move(unclamped_target);
 }
 
 void Recorder::Record(const TickRecord& tick) {
@@ -123,8 +147,6 @@ void Recorder::Record(const TickRecord& tick) {
   CheckTickSpan("command", tick.command, n, num_ticks_, config_.joints);
   CheckTickSpan("follower", tick.follower, n, num_ticks_, config_.joints);
   CheckTickSpan("leader", tick.leader, config_.record_leader ? n : 0, num_ticks_, config_.joints);
-  CheckTickSpan("ee_target", tick.ee_target, config_.record_ee_pose ? kPoseSize : 0, num_ticks_, config_.joints);
-  CheckTickSpan("ee_achieved", tick.ee_achieved, config_.record_ee_pose ? kPoseSize : 0, num_ticks_, config_.joints);
 
   const auto row = static_cast<Eigen::Index>(num_ticks_);
   t_ns_[num_ticks_] = tick.t_ns;
@@ -134,41 +156,57 @@ void Recorder::Record(const TickRecord& tick) {
     follower_(row, col) = tick.follower[j];
     if (config_.record_leader) leader_(row, col) = tick.leader[j];
   }
-  if (config_.record_ee_pose) {
-    std::copy(tick.ee_target.begin(), tick.ee_target.end(), ee_target_[num_ticks_].begin());
-    std::copy(tick.ee_achieved.begin(), tick.ee_achieved.end(), ee_achieved_[num_ticks_].begin());
-  }
   ++num_ticks_;
 }
 
-RunScores Recorder::Compute() const {
-  TB_THROW_UNLESS(num_ticks_ >= 2, "Recorder::Compute(): ", num_ticks_, " ticks recorded; expected at least 2");
-  const std::span<const std::int64_t> t = time_ns();
+RunScores Recorder::Compute(double score_from_s) const {
+  TB_THROW_UNLESS(std::isfinite(score_from_s) && score_from_s >= 0.0, "Recorder::Compute(): score_from_s is ",
+                  score_from_s, "; expected a finite number of seconds >= 0");
+  const std::span<const std::int64_t> all_t = time_ns();
+  std::size_t first = 0;
+  if (num_ticks_ > 0) {
+    const auto from_ns = static_cast<double>(all_t.front()) + score_from_s * 1e9;
+    while (first < num_ticks_ && static_cast<double>(all_t[first]) < from_ns) ++first;
+  }
+  TB_THROW_UNLESS(num_ticks_ - first >= 2, "Recorder::Compute(): ", num_ticks_ - first, " ticks left to score (",
+                  num_ticks_, " recorded, score_from_s = ", score_from_s, " s); expected at least 2");
+  const auto rows = static_cast<Eigen::Index>(num_ticks_ - first);
+  const auto start = static_cast<Eigen::Index>(first);
+  const std::span<const std::int64_t> t = all_t.subspan(first);
+  const Eigen::MatrixXd cmd_rows = command_.middleRows(start, rows);
+  const Eigen::MatrixXd fol_rows = follower_.middleRows(start, rows);
   const ScoringConfig& scoring = config_.scoring;
   RunScores scores;
-  scores.num_ticks = num_ticks_;
+  scores.score_from_s = score_from_s;
+  scores.first_scored_tick = first;
+  scores.num_ticks = t.size();
   scores.duration_s = static_cast<double>(t.back() - t.front()) * 1e-9;
   scores.cadence = ComputeCadence(t, config_.nominal_period_s, scoring.late_factor);
 
+  const std::size_t n = config_.joints.size();
   std::vector<TrackingScores> command_tracking;
-  ScoreTracking(t, command(), follower(), config_.joints, scoring.lag, command_tracking,
+  ScoreTracking(t, cmd_rows, fol_rows, config_.joints, std::vector<bool>(n, true), scoring.lag, command_tracking,
                 scores.aggregate_command_vs_follower);
   std::vector<TrackingScores> leader_tracking;
+  std::vector<bool> leader_scored(n, false);
+  for (std::size_t j = 0; j < n; ++j) leader_scored[j] = config_.record_leader && config_.joints[j].leader_omitted.empty();
   if (config_.record_leader) {
+    const Eigen::MatrixXd leader_rows = leader_.middleRows(start, rows);
     scores.aggregate_leader_vs_follower.emplace();
-    ScoreTracking(t, leader(), follower(), config_.joints, scoring.lag, leader_tracking,
+    ScoreTracking(t, leader_rows, fol_rows, config_.joints, leader_scored, scoring.lag, leader_tracking,
                   *scores.aggregate_leader_vs_follower);
   }
 
-  scores.joints.resize(config_.joints.size());
-  for (std::size_t j = 0; j < config_.joints.size(); ++j) {
+  scores.joints.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
     const JointSpec& spec = config_.joints[j];
-    const std::span<const double> cmd = Column(command(), j);
-    const std::span<const double> fol = Column(follower(), j);
+    const std::span<const double> cmd = Column(cmd_rows, j);
+    const std::span<const double> fol = Column(fol_rows, j);
     JointScores& joint = scores.joints[j];
     joint.name = spec.name;
     joint.command_vs_follower = command_tracking[j];
-    if (config_.record_leader) joint.leader_vs_follower = leader_tracking[j];
+    if (leader_scored[j]) joint.leader_vs_follower = leader_tracking[j];
+    if (config_.record_leader) joint.leader_omitted = spec.leader_omitted;
     joint.command_ldj = LogDimensionlessJerk(t, cmd, scoring.smoothness);
     joint.follower_ldj = LogDimensionlessJerk(t, fol, scoring.smoothness);
     joint.command_jumps = CountJumps(cmd, scoring.jump_threshold, spec.is_angle);
@@ -176,13 +214,28 @@ RunScores Recorder::Compute() const {
     joint.stalls = CountStalls(t, cmd, fol, scoring.stall, spec.is_angle);
   }
 
-  if (config_.record_ee_pose) {
-    PoseScores& ee = scores.ee.emplace();
-    ee.error = ComputePoseErrors(ee_target(), ee_achieved());
-    ee.target_ldj = LogDimensionlessJerk(t, Positions(ee_target()), scoring.smoothness);
-    ee.achieved_ldj = LogDimensionlessJerk(t, Positions(ee_achieved()), scoring.smoothness);
+  if (!ee_target_.empty()) {
+    const std::span<const Pose> achieved = std::span<const Pose>(ee_achieved_).subspan(first);
+    scores.ee = ScorePoses(t, std::span<const Pose>(ee_target_).subspan(first), achieved, scoring.smoothness);
+    if (!ee_unclamped_target_.empty()) {
+      scores.ee_vs_unclamped_target =
+          ScorePoses(t, std::span<const Pose>(ee_unclamped_target_).subspan(first), achieved, scoring.smoothness);
+    }
   }
   return scores;
 }
+
+namespace {
+
+PoseScores ScorePoses(std::span<const std::int64_t> t, std::span<const Pose> target, std::span<const Pose> achieved,
+                      const SmoothnessConfig& smoothness) {
+  PoseScores ee;
+  ee.error = ComputePoseErrors(target, achieved);
+  ee.target_ldj = LogDimensionlessJerk(t, Positions(target), smoothness);
+  ee.achieved_ldj = LogDimensionlessJerk(t, Positions(achieved), smoothness);
+  return ee;
+}
+
+}  // namespace
 
 }  // namespace tb::scoring

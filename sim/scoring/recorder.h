@@ -1,7 +1,7 @@
 #pragma once
 
 // Recorder: the closed loop's scoring sink. It preallocates for a run, takes one Record() per tick without
-// allocating, and scores the whole run in Compute() at the end (design guide §6.3 step 4).
+// allocating, and scores the whole run in Compute() at the end: record cheaply in the loop, analyse after it.
 
 #include <cstddef>
 #include <cstdint>
@@ -25,6 +25,9 @@ struct JointSpec {
   std::string name;
   bool is_angle = true;      ///< revolute, rad: errors and steps are wrapped to (-pi, pi]; false: linear (m)
   bool in_aggregate = true;  ///< pooled into the aggregate statistics (leave out joints of another unit)
+  /// Why this joint's leader is not scored against the follower (for example, no map into the follower's units is
+  /// known); empty: it is scored. Only read when the leader is recorded.
+  std::string leader_omitted;
 };
 
 /// Thresholds and settings of every metric.
@@ -42,7 +45,6 @@ struct RecorderConfig {
   std::size_t capacity_ticks = 0;    ///< ticks preallocated; Record() beyond this throws
   double nominal_period_s = 0.0;     ///< control period, s, > 0 (for the cadence)
   bool record_leader = false;        ///< each tick carries the leader in the joints' order and units
-  bool record_ee_pose = false;       ///< each tick carries the end-effector target and achieved poses
   ScoringConfig scoring;
 };
 
@@ -52,8 +54,6 @@ struct TickRecord {
   std::span<const double> command;    ///< (joints) the joint targets sent to the follower
   std::span<const double> follower;   ///< (joints) the follower's joint positions after the tick
   std::span<const double> leader;     ///< (joints) the leader mapped to follower joints; empty unless record_leader
-  std::span<const double> ee_target;  ///< (7) [x y z qx qy qz qw]; empty unless record_ee_pose
-  std::span<const double> ee_achieved;  ///< (7) the follower's end-effector pose; empty unless record_ee_pose
 };
 
 /// Error, lag and lag-compensated RMSE of one reference against the follower.
@@ -68,7 +68,8 @@ struct TrackingScores {
 struct JointScores {
   std::string name;
   TrackingScores command_vs_follower;
-  std::optional<TrackingScores> leader_vs_follower;  ///< set when the leader was recorded
+  std::optional<TrackingScores> leader_vs_follower;  ///< set when the leader was recorded and is not omitted
+  std::string leader_omitted;                        ///< why leader_vs_follower is not set (JointSpec), or empty
   std::optional<double> command_ldj;                 ///< log dimensionless jerk; nullopt if it never moved
   std::optional<double> follower_ldj;
   int command_jumps = 0;
@@ -85,14 +86,18 @@ struct PoseScores {
 
 /// The scores of a run; plain data for report.json.
 struct RunScores {
-  std::size_t num_ticks = 0;
-  double duration_s = 0.0;  ///< last tick time - first tick time
+  double score_from_s = 0.0;         ///< the settle window: ticks earlier than this (s after the first) are not scored
+  std::size_t first_scored_tick = 0; ///< index of the first scored tick
+  std::size_t num_ticks = 0;         ///< scored ticks
+  double duration_s = 0.0;  ///< last scored tick time - first scored tick time
   std::vector<JointScores> joints;
   /// Pooled over the in_aggregate joints: statistics of all their samples together, one lag shared by all (the
   /// correlation curves averaged) and the lag-compensated RMSE with that shared lag.
   TrackingScores aggregate_command_vs_follower;
   std::optional<TrackingScores> aggregate_leader_vs_follower;
   std::optional<PoseScores> ee;
+  /// The unclamped target (where the leader asked for, beyond the follower's range or not) vs achieved, when given.
+  std::optional<PoseScores> ee_vs_unclamped_target;
   CadenceStats cadence;
 };
 
@@ -106,16 +111,24 @@ class Recorder {
 
   /// Appends one tick. Does not allocate.
   /// @throws std::exception if the recorder is full, t_ns is not after the previous tick, a span has the wrong
-  ///         size (joints, or 7 for poses; empty where not recorded) or a value is not finite.
+  ///         size (joints; empty where not recorded) or a value is not finite.
   void Record(const TickRecord& tick);
 
-  /// Forgets the recorded ticks, keeping the buffers.
-  void Clear() { num_ticks_ = 0; }
+  /// Sets the end-effector poses of every recorded tick, computed after the run from the recorded joints (so the
+  /// loop does not pay for kinematics each tick): the target, the achieved pose and, optionally, the unclamped
+  /// target. Allocates.
+  /// @throws std::exception if a series is not num_ticks() long (unclamped_target: or empty) or holds a non-finite
+  ///         value.
+  void SetEePoses(std::vector<Pose> target, std::vector<Pose> achieved, std::vector<Pose> unclamped_target = {});
 
-  /// Scores the recorded ticks. Allocates; call it once at the end.
-  /// @throws std::exception if fewer than 2 ticks were recorded, or a metric's own precondition fails (for example
-  ///         a series shorter than the jerk smoothing window).
-  RunScores Compute() const;
+  /// Forgets the recorded ticks and poses, keeping the joint buffers.
+  void Clear();
+
+  /// Scores the recorded ticks from `score_from_s` seconds after the first one (the settle window; 0: all of
+  /// them). The end-effector scores are there when SetEePoses was called. Allocates; call it once at the end.
+  /// @throws std::exception if score_from_s is negative or not finite, fewer than 2 ticks are left to score, or a
+  ///         metric's own precondition fails (for example a series shorter than the jerk smoothing window).
+  RunScores Compute(double score_from_s = 0.0) const;
 
   const RecorderConfig& config() const { return config_; }
   std::size_t num_ticks() const { return num_ticks_; }
@@ -126,10 +139,10 @@ class Recorder {
   auto follower() const { return follower_.topRows(static_cast<Eigen::Index>(num_ticks_)); }
   /// (num_ticks x joints), or no rows unless record_leader.
   auto leader() const { return leader_.topRows(static_cast<Eigen::Index>(config_.record_leader ? num_ticks_ : 0)); }
-  std::span<const Pose> ee_target() const { return {ee_target_.data(), config_.record_ee_pose ? num_ticks_ : 0}; }
-  std::span<const Pose> ee_achieved() const {
-    return {ee_achieved_.data(), config_.record_ee_pose ? num_ticks_ : 0};
-  }
+  /// The end-effector series set by SetEePoses (num_ticks long), or empty.
+  std::span<const Pose> ee_target() const { return ee_target_; }
+  std::span<const Pose> ee_achieved() const { return ee_achieved_; }
+  std::span<const Pose> ee_unclamped_target() const { return ee_unclamped_target_; }
 
  private:
   RecorderConfig config_;
@@ -139,8 +152,9 @@ class Recorder {
   Eigen::MatrixXd command_;
   Eigen::MatrixXd follower_;
   Eigen::MatrixXd leader_;  // (capacity x joints), or (0 x joints) unless record_leader
-  std::vector<Pose> ee_target_;    // (capacity), or empty unless record_ee_pose
-  std::vector<Pose> ee_achieved_;  // (capacity), or empty unless record_ee_pose
+  std::vector<Pose> ee_target_;            // (num_ticks) after SetEePoses, else empty
+  std::vector<Pose> ee_achieved_;
+  std::vector<Pose> ee_unclamped_target_;  // (num_ticks) or empty
 };
 
 }  // namespace tb::scoring

@@ -40,7 +40,7 @@ constexpr std::size_t kArmJoints = 5;  // the scored joints before the gripper, 
 
 // One closed-loop run's set-up.
 struct RunSpec {
-  std::string preset = "kp998";
+  std::string preset = "kp998_kv";
   std::string pipeline = kJointPipeline;
   devices::ProfileLeaderConfig leader;
   ClosedLoopConfig loop;
@@ -67,7 +67,7 @@ RunResult RunOnce(const RunSpec& spec) {
   loop.Run();
   const scoring::Recorder& recorder = loop.recorder();
   return RunResult{loop.stats(),
-                   recorder.Compute(),
+                   loop.ComputeScores(),
                    loop.scored_joints(),
                    std::vector<std::int64_t>(recorder.time_ns().begin(), recorder.time_ns().end()),
                    recorder.command(),
@@ -150,7 +150,9 @@ TEST(ClosedLoopTest, Kp17_8TracksWorseThanKp998) {
 }
 
 TEST(ClosedLoopTest, UpstreamProfileIsBeyondTheKp998SpeedCap) {
-  const RunResult run = RunOnce(ProfileSpec(devices::LeaderProfile::kUpstream, 0.6, kRunS));
+  RunSpec spec = ProfileSpec(devices::LeaderProfile::kUpstream, 0.6, kRunS);
+  spec.preset = "kp998";
+  const RunResult run = RunOnce(spec);
   EXPECT_GT(AggregateRmse(run), kUpstreamRmseFloor);
 }
 
@@ -321,7 +323,7 @@ TEST(ClosedLoopTest, ActionLabelWithoutAnActuatorListsBothSides) {
   ASSERT_NE(yaml.find("elbow_roll"), std::string::npos);
   const std::filesystem::path path = std::filesystem::path(::testing::TempDir()) / "tb_elbow_roll_pipeline.yaml";
   std::ofstream(path) << yaml;
-  const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998"});
+  const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998_kv"});
   retarget::Graph graph = pipeline::LoadPipelineFile(path);
   devices::ProfileLeader leader(devices::ProfileLeaderConfig{});
   ClosedLoopConfig config;
@@ -332,7 +334,7 @@ TEST(ClosedLoopTest, ActionLabelWithoutAnActuatorListsBothSides) {
 }
 
 TEST(ClosedLoopTest, TaskModeNamesTheExpectedActionWidth) {
-  const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998"});
+  const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998_kv"});
   retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kJointPipeline));  // 6 joint targets
   devices::ProfileLeader leader(devices::ProfileLeaderConfig{});
   ClosedLoopConfig config;

@@ -162,6 +162,38 @@ TEST(EstimateLagTest, ZeroDelayIsZero) {
   EXPECT_NEAR(lag.peak_correlation, 1.0, 1e-12);
 }
 
+// A servo faster than one tick: 4 ms at 100 Hz. With the window starting at 0 the peak would sit on its edge; the
+// window reaches below zero, so the peak is interior and the parabola refines it to a fraction of the 10 ms step.
+constexpr double kSubTickDelayS = 0.004;
+// Parabolic refinement of a sampled sine correlation: within a millisecond of the truth at 100 Hz.
+constexpr double kSubTickTolS = 1e-3;
+
+TEST(EstimateLagTest, DelayShorterThanOneTickIsRefinedNotZero) {
+  const Series s = Sample(Chirp, 0.01, 1000, kSubTickDelayS);
+  const LagEstimate lag = EstimateLag(s.t_ns, s.reference, s.response);
+  ASSERT_EQ(lag.status, LagStatus::kOk) << LagStatusName(lag.status);
+  EXPECT_NEAR(*lag.lag_s, kSubTickDelayS, kSubTickTolS);
+  EXPECT_GT(*lag.lag_s, 0.0);
+}
+
+TEST(EstimateLagTest, ALeadBeyondTheWindowsLowerEndIsFlagged) {
+  // The response 100 ms ahead of the reference: past the -50 ms end of the window.
+  const Series s = Sample(Chirp, 0.01, 2000, -0.1);
+  const LagEstimate lag = EstimateLag(s.t_ns, s.reference, s.response);
+  EXPECT_EQ(lag.status, LagStatus::kPeakAtWindowEdge);
+  EXPECT_FALSE(lag.lag_s.has_value());
+  // A small lead inside the window is measured, negative.
+  const Series lead = Sample(Chirp, 0.01, 2000, -0.02);
+  const LagEstimate small = EstimateLag(lead.t_ns, lead.reference, lead.response);
+  ASSERT_EQ(small.status, LagStatus::kOk);
+  EXPECT_NEAR(*small.lag_s, -0.02, kSubTickTolS);
+}
+
+TEST(LagCompensatedRmseTest, ANegativeShiftComparesWithTheEarlierResponse) {
+  const Series s = Sample(Sine, 0.01, 1000, -0.05);  // the response leads by 5 samples
+  EXPECT_NEAR(LagCompensatedRmse(s.t_ns, s.reference, s.response, -0.05, true), 0.0, 1e-9);
+}
+
 TEST(EstimateLagTest, StatusNames) {
   EXPECT_EQ(LagStatusName(LagStatus::kOk), "ok");
   EXPECT_EQ(LagStatusName(LagStatus::kStillSignal), "still_signal");
@@ -208,8 +240,12 @@ TEST(LagTest, RejectsBadInput) {
               ThrowsMessage<Error>(HasSubstr("max_lag_s is -1")));
   EXPECT_THAT([&] { LagCompensatedRmse(s.t_ns, s.reference, s.response, 5.0, true); },
               ThrowsMessage<Error>(HasSubstr("no samples overlap")));
-  EXPECT_THAT([&] { LagCompensatedRmse(s.t_ns, s.reference, s.response, -0.1, true); },
-              ThrowsMessage<Error>(HasSubstr("lag_s is -0.1; expected a finite value >= 0")));
+  EXPECT_THAT([&] { LagCompensatedRmse(s.t_ns, s.reference, s.response, -5.0, true); },
+              ThrowsMessage<Error>(HasSubstr("no samples overlap")));
+  EXPECT_THAT([&] { LagCompensatedRmse(s.t_ns, s.reference, s.response, std::nan(""), true); },
+              ThrowsMessage<Error>(HasSubstr("lag_s is nan; expected a finite value")));
+  EXPECT_THAT([&] { EstimateLag(s.t_ns, s.reference, s.response, {.min_lag_s = 0.01}); },
+              ThrowsMessage<Error>(HasSubstr("min_lag_s is 0.01; expected a finite value <= 0")));
 }
 
 }  // namespace

@@ -15,23 +15,20 @@ namespace {
 TEST(RecorderAllocationTest, RecordDoesNotAllocate) {
   constexpr int kTicks = 2000;
   Recorder recorder({.joints = {{.name = "a"}, {.name = "b"}}, .capacity_ticks = kTicks, .nominal_period_s = 0.01,
-                     .record_leader = true, .record_ee_pose = true});
+                     .record_leader = true});
   std::array<double, 2> command{};
   std::array<double, 2> follower{};
-  std::array<double, 7> pose = {0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 1.0};
   const long allocations = tb::testing::CountAllocations([&] {
     for (int k = 0; k < kTicks; ++k) {
       command[0] = std::sin(0.01 * k);
       follower[1] = std::cos(0.01 * k);
-      pose[0] = 0.1 + 0.001 * k;
-      recorder.Record({.t_ns = k * 10'000'000LL, .command = command, .follower = follower, .leader = command,
-                       .ee_target = pose, .ee_achieved = pose});
+      recorder.Record({.t_ns = k * 10'000'000LL, .command = command, .follower = follower, .leader = command});
     }
   });
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(recorder.num_ticks(), static_cast<std::size_t>(kTicks));
   // Scoring afterwards works on what was recorded.
-  EXPECT_TRUE(recorder.Compute().ee.has_value());
+  EXPECT_EQ(recorder.Compute().num_ticks, static_cast<std::size_t>(kTicks));
 }
 
 }  // namespace

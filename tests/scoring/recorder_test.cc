@@ -114,25 +114,106 @@ TEST(RecorderTest, StillRunHasNoLagEstimate) {
 }
 
 TEST(RecorderTest, EndEffectorPoses) {
-  RecorderConfig config = ThreeJoints();
-  config.record_ee_pose = true;
-  Recorder recorder(config);
+  Recorder recorder(ThreeJoints());
   const std::array<double, 3> q = {0.1, 0.2, 0.3};
   const Eigen::Quaterniond tilt(Eigen::AngleAxisd(3.0 * kPi / 180.0, Eigen::Vector3d::UnitY()));
+  std::vector<Pose> target, achieved, unclamped;
   for (int k = 0; k < 200; ++k) {
     const double x = 0.2 + 0.05 * std::sin(0.02 * k);
-    const std::array<double, 7> target = {x, 0.0, 0.1, 0.0, 0.0, 0.0, 1.0};
-    const std::array<double, 7> achieved = {x, 0.004, 0.1, tilt.x(), tilt.y(), tilt.z(), tilt.w()};
-    recorder.Record(
-        {.t_ns = k * kPeriodNs, .command = q, .follower = q, .ee_target = target, .ee_achieved = achieved});
+    target.push_back({x, 0.0, 0.1, 0.0, 0.0, 0.0, 1.0});
+    achieved.push_back({x, 0.004, 0.1, tilt.x(), tilt.y(), tilt.z(), tilt.w()});
+    unclamped.push_back({x, 0.0, 0.1 + 0.01, 0.0, 0.0, 0.0, 1.0});  // 10 mm above target
+    recorder.Record({.t_ns = k * kPeriodNs, .command = q, .follower = q});
   }
+  EXPECT_FALSE(recorder.Compute().ee.has_value()) << "no poses set yet";
+  recorder.SetEePoses(target, achieved, unclamped);
   const RunScores scores = recorder.Compute();
   ASSERT_TRUE(scores.ee.has_value());
   EXPECT_NEAR(scores.ee->error.position_mm.rmse, 4.0, kTol);
   EXPECT_NEAR(scores.ee->error.orientation_deg.max_abs, 3.0, kTol);
   ASSERT_TRUE(scores.ee->target_ldj.has_value());
+  ASSERT_TRUE(scores.ee_vs_unclamped_target.has_value());
+  // sqrt(4^2 + 10^2) mm from the unclamped target.
+  EXPECT_NEAR(scores.ee_vs_unclamped_target->error.position_mm.rmse, std::sqrt(116.0), kTol);
   ASSERT_EQ(recorder.ee_target().size(), 200u);
   EXPECT_EQ(recorder.ee_achieved()[5][1], 0.004);
+}
+
+TEST(RecorderTest, SetEePosesRejectsAWrongLengthOrNonFinitePose) {
+  Recorder recorder(ThreeJoints());
+  const std::array<double, 3> q = {0.1, 0.2, 0.3};
+  for (int k = 0; k < 3; ++k) recorder.Record({.t_ns = k * kPeriodNs, .command = q, .follower = q});
+  const std::vector<Pose> three(3, Pose{0, 0, 0, 0, 0, 0, 1});
+  EXPECT_THAT([&] { recorder.SetEePoses(three, std::vector<Pose>(2)); },
+              ThrowsMessage<Error>(HasSubstr("achieved has 2 poses; expected one per recorded tick (3)")));
+  std::vector<Pose> bad = three;
+  bad[1][2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT([&] { recorder.SetEePoses(bad, three); },
+              ThrowsMessage<Error>(HasSubstr("target at tick 1 has a non-finite value")));
+}
+
+// The settle window: scoring from S equals scoring a recorder that only holds the ticks from S on.
+TEST(RecorderTest, ScoreFromEqualsScoringTheCutSeries) {
+  constexpr int kTicksHere = 300;
+  constexpr double kFromS = 0.75;  // 75 ticks of 10 ms: the cut is at tick 75
+  constexpr int kFirst = 75;
+  RecorderConfig config = ThreeJoints();
+  config.record_leader = true;
+  Recorder whole(config);
+  config.capacity_ticks = kTicksHere - kFirst;
+  Recorder cut(config);
+  std::array<double, 3> command{}, follower{}, leader{};
+  for (int k = 0; k < kTicksHere; ++k) {
+    const double t = k * kPeriodS;
+    for (std::size_t j = 0; j < 3; ++j) {
+      // A large start transient, then tracking with a small delay.
+      command[j] = 0.3 * std::sin(2.0 * kPi * 0.7 * t + static_cast<double>(j));
+      follower[j] = 0.3 * std::sin(2.0 * kPi * 0.7 * (t - 0.02) + static_cast<double>(j)) + (k < 50 ? 0.5 : 0.0);
+      leader[j] = command[j] + 0.001;
+    }
+    const TickRecord tick{.t_ns = k * kPeriodNs, .command = command, .follower = follower, .leader = leader};
+    whole.Record(tick);
+    if (k >= kFirst) cut.Record(tick);
+  }
+  const RunScores from = whole.Compute(kFromS);
+  const RunScores reference = cut.Compute();
+  EXPECT_EQ(from.first_scored_tick, static_cast<std::size_t>(kFirst));
+  EXPECT_EQ(from.score_from_s, kFromS);
+  EXPECT_EQ(from.num_ticks, reference.num_ticks);
+  EXPECT_EQ(from.duration_s, reference.duration_s);
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_EQ(from.joints[j].command_vs_follower.error.rmse, reference.joints[j].command_vs_follower.error.rmse);
+    EXPECT_EQ(from.joints[j].command_vs_follower.error.max_abs, reference.joints[j].command_vs_follower.error.max_abs);
+    EXPECT_EQ(from.joints[j].command_vs_follower.lag.lag_s, reference.joints[j].command_vs_follower.lag.lag_s);
+    EXPECT_EQ(from.joints[j].leader_vs_follower->error.p95_abs, reference.joints[j].leader_vs_follower->error.p95_abs);
+    EXPECT_EQ(from.joints[j].follower_ldj, reference.joints[j].follower_ldj);
+  }
+  EXPECT_EQ(from.aggregate_command_vs_follower.error.rmse, reference.aggregate_command_vs_follower.error.rmse);
+  // The transient is gone from the scores: the whole run's max error holds it.
+  EXPECT_GT(whole.Compute().aggregate_command_vs_follower.error.max_abs, 0.4);
+  EXPECT_LT(from.aggregate_command_vs_follower.error.max_abs, 0.1);
+  EXPECT_THAT([&] { (void)whole.Compute(2.99); },
+              ThrowsMessage<Error>(HasSubstr("1 ticks left to score (300 recorded, score_from_s = 2.99 s)")));
+  EXPECT_THAT([&] { (void)whole.Compute(-1.0); }, ThrowsMessage<Error>(HasSubstr("score_from_s is -1")));
+}
+
+TEST(RecorderTest, AJointWithAnOmittedLeaderHasNoLeaderScoreAndSaysWhy) {
+  RecorderConfig config = ThreeJoints();
+  config.record_leader = true;
+  config.joints[1].leader_omitted = "no map into the follower's units";
+  Recorder recorder(config);
+  std::array<double, 3> q{};
+  for (int k = 0; k < 100; ++k) {
+    q = {0.01 * k, 0.02 * k, 0.03 * k};
+    recorder.Record({.t_ns = k * kPeriodNs, .command = q, .follower = q, .leader = q});
+  }
+  const RunScores scores = recorder.Compute();
+  EXPECT_TRUE(scores.joints[0].leader_vs_follower.has_value());
+  EXPECT_FALSE(scores.joints[1].leader_vs_follower.has_value());
+  EXPECT_EQ(scores.joints[1].leader_omitted, "no map into the follower's units");
+  EXPECT_TRUE(scores.joints[2].leader_omitted.empty());
+  // The aggregate pools the in_aggregate joints that are scored: joint 0 alone (joint 2 is not in the aggregate).
+  EXPECT_EQ(scores.aggregate_leader_vs_follower->error.num_samples, 100u);
 }
 
 TEST(RecorderTest, AccessorsExposeTheRecordedSeries) {
@@ -174,7 +255,7 @@ TEST(RecorderTest, RejectsBadTicks) {
   EXPECT_THAT([&] { recorder.Record({.t_ns = 0, .command = three, .follower = three, .leader = three}); },
               ThrowsMessage<Error>(HasSubstr("leader has 3 values, expected 0 (it is not recorded")));
   EXPECT_THAT([&] { recorder.Compute(); },
-              ThrowsMessage<Error>(HasSubstr("Recorder::Compute(): 0 ticks recorded; expected at least 2")));
+              ThrowsMessage<Error>(HasSubstr("Recorder::Compute(): 0 ticks left to score (0 recorded, score_from_s = 0 s); expected at least 2")));
   recorder.Record({.t_ns = 100, .command = three, .follower = three});
   EXPECT_THAT([&] { recorder.Record({.t_ns = 100, .command = three, .follower = three}); },
               ThrowsMessage<Error>(HasSubstr("tick 1: t_ns = 100 is not after the previous tick's 100")));

@@ -66,7 +66,7 @@ TEST_F(ModelTest, GainPresetsRewriteActuatorsAndJoints) {
   const Model stiff = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998"});
   const Model soft = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp17.8"});
   EXPECT_EQ(stiff.gain_preset(), "kp998");
-  EXPECT_THAT(soft.GainPresetNames(), ::testing::UnorderedElementsAre("kp998", "kp998_kv", "kp17.8"));
+  EXPECT_THAT(soft.GainPresetNames(), ::testing::ElementsAre("kp998_kv", "menagerie", "kp998", "kp17.8"));
   // kp998_kv puts kv inside the force-limited actuator (bias -kv * velocity) and keeps the passive damping at 0.6.
   const Model with_kv = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998_kv"});
   const mjModel* m = with_kv.raw();

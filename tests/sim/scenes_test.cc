@@ -110,9 +110,11 @@ TEST_F(SceneTest, So101SiteMatchesUrdfGripperFrame) {
 TEST_F(SceneTest, GainPresetsFollowTheReferenceTable) {
   struct Expected {
     const char* preset;
-    double kp, damping;
+    double kp, damping, kv, force_limit;
   };
-  for (const Expected& expected : {Expected{"kp998", 998.22, 0.6 + 2.731}, Expected{"kp17.8", 17.8, 0.6}}) {
+  for (const Expected& expected :
+       {Expected{"kp998_kv", 998.22, 0.6, 2.731, 3.35}, Expected{"menagerie", 998.22, 0.6, 2.731, 2.94},
+        Expected{"kp998", 998.22, 0.6 + 2.731, 0.0, 3.35}, Expected{"kp17.8", 17.8, 0.6, 0.0, 3.35}}) {
     SCOPED_TRACE(expected.preset);
     const Model model = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = expected.preset});
     const mjModel* m = model.raw();
@@ -120,19 +122,26 @@ TEST_F(SceneTest, GainPresetsFollowTheReferenceTable) {
     for (int a = 0; a < m->nu; ++a) {
       EXPECT_DOUBLE_EQ(m->actuator_gainprm[a * mjNGAIN], expected.kp);
       EXPECT_DOUBLE_EQ(m->actuator_biasprm[a * mjNBIAS + 1], -expected.kp);
+      EXPECT_DOUBLE_EQ(m->actuator_biasprm[a * mjNBIAS + 2], -expected.kv);
       EXPECT_EQ(m->actuator_forcelimited[a], 1);
-      EXPECT_DOUBLE_EQ(m->actuator_forcerange[2 * a], -3.35);
-      EXPECT_DOUBLE_EQ(m->actuator_forcerange[2 * a + 1], 3.35);
+      EXPECT_DOUBLE_EQ(m->actuator_forcerange[2 * a], -expected.force_limit);
+      EXPECT_DOUBLE_EQ(m->actuator_forcerange[2 * a + 1], expected.force_limit);
       const int dof = m->jnt_dofadr[m->actuator_trnid[2 * a]];
       EXPECT_DOUBLE_EQ(m->dof_damping[dof], expected.damping);
       EXPECT_DOUBLE_EQ(m->dof_armature[dof], 0.028);
       EXPECT_DOUBLE_EQ(m->dof_frictionloss[dof], 0.052);
     }
   }
-  // Without a preset the file compiles with the kp998 numbers.
+  // Without a preset the file compiles with the kp998_kv numbers, the default preset's.
   const Model plain = Model::FromFile(Repo(testing::kSo101Scene));
-  EXPECT_DOUBLE_EQ(plain.raw()->actuator_gainprm[0], 998.22);
-  EXPECT_DOUBLE_EQ(plain.raw()->dof_damping[plain.raw()->jnt_dofadr[plain.raw()->actuator_trnid[0]]], 3.331);
+  const mjModel* m = plain.raw();
+  for (int a = 0; a < m->nu; ++a) {
+    EXPECT_DOUBLE_EQ(m->actuator_gainprm[a * mjNGAIN], 998.22);
+    EXPECT_DOUBLE_EQ(m->actuator_biasprm[a * mjNBIAS + 1], -998.22);
+    EXPECT_DOUBLE_EQ(m->actuator_biasprm[a * mjNBIAS + 2], -2.731);
+    EXPECT_DOUBLE_EQ(m->actuator_forcerange[2 * a + 1], 3.35);
+    EXPECT_DOUBLE_EQ(m->dof_damping[m->jnt_dofadr[m->actuator_trnid[2 * a]]], 0.6);
+  }
 }
 
 // kp998 saturates at 3.35 N·m / 998.22 ≈ 3.4 mrad of error (§1.5); gravity on the shoulder is well below 3.35 N·m, so
