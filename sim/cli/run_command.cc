@@ -42,22 +42,12 @@ std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::
   return offsets;
 }
 
-// A synthetic profile swings about the scene's "home" keyframe when it has one: about q = 0 the SO-101 reaches into
-// its table for part of every cycle, and a score that includes the collision is not a tracking score.
-std::vector<double> ProfileCenter(const devices::ProfileLeaderConfig& config, const sim::Model& model) {
-  std::vector<double> center;
-  for (std::size_t i = 0; i + 1 < config.joint_names.size(); ++i) {
-    center.push_back(model.KeyframeJointPosition("home", config.joint_names[i]).value_or(0.0));
-  }
-  return center;
-}
-
 std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {
   if (options.stream.rfind(kSyntheticPrefix, 0) == 0) {
     devices::ProfileLeaderConfig config;
     config.profile = devices::ParseLeaderProfile(options.stream.substr(kSyntheticPrefix.size()));
     config.duration_s = options.loop.duration_s;
-    config.center = ProfileCenter(config, model);
+    config.center = loop::SyntheticLeaderCenter(model, config);
     return std::make_unique<devices::ProfileLeader>(config);
   }
   const bool is_csv = options.stream.size() > 4 && options.stream.substr(options.stream.size() - 4) == ".csv";

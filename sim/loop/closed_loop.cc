@@ -42,6 +42,14 @@ ActionMode ParseActionMode(std::string_view name) {
   TB_THROW("ParseActionMode(): action must be 'joint' or 'task', got '", name, "'");
 }
 
+std::vector<double> SyntheticLeaderCenter(const sim::Model& model, const devices::ProfileLeaderConfig& profile) {
+  std::vector<double> center;
+  for (std::size_t i = 0; i + 1 < profile.joint_names.size(); ++i) {
+    center.push_back(model.KeyframeJointPosition("home", profile.joint_names[i]).value_or(0.0));
+  }
+  return center;
+}
+
 void CheckInitialPose(std::string_view initial_pose, const sim::Model& model) {
   if (initial_pose == kLeaderPose || initial_pose == kZeroPose || model.FindId("key", initial_pose)) return;
   std::vector<std::string> choices = {kLeaderPose, kZeroPose};

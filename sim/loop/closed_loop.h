@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "devices/leader_device.h"
+#include "devices/profile_leader.h"
 #include "retarget/graph/graph.h"
 #include "sim/loop/faults.h"
 #include "sim/mujoco/actuators.h"
@@ -73,6 +74,11 @@ struct ClosedLoopConfig {
   /// The settle window: scores start this many seconds after the first tick (timeseries.csv keeps every tick).
   double score_from_s = 0.0;
 };
+
+/// The pose a synthetic leader (devices::ProfileLeader) swings about in `model`: the "home" keyframe's position of
+/// each of the profile's arm joints, 0 where the model has no such keyframe or joint. About q = 0 the SO-101 reaches
+/// into its table for part of every cycle, and a score that includes the collision is not a tracking score.
+std::vector<double> SyntheticLeaderCenter(const sim::Model& model, const devices::ProfileLeaderConfig& profile);
 
 /// Parses --initial-pose for `model`: "leader", "zero" or one of its keyframes. @throws std::exception listing them.
 void CheckInitialPose(std::string_view initial_pose, const sim::Model& model);

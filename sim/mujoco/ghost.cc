@@ -43,8 +43,52 @@ GhostPoser::GhostPoser(const Model& model, std::vector<std::string> joint_names,
   }
   TB_THROW_UNLESS(!follower_body_.empty(), "sim::GhostPoser: '", model.source(), "' has no mocap bodies named '",
                   prefix, "<body>'");
+  // Every ghosted body and its ancestors, parents first (MuJoCo numbers a parent before its children).
+  std::vector<std::uint8_t> needed(static_cast<std::size_t>(m->nbody), 0);
+  for (const int body : follower_body_) {
+    for (int b = body; b > 0; b = m->body_parentid[b]) needed[static_cast<std::size_t>(b)] = 1;
+  }
+  for (int b = 1; b < m->nbody; ++b) {
+    if (needed[static_cast<std::size_t>(b)]) chain_bodies_.push_back(b);
+  }
   scratch_->data.reset(mj_makeData(m));
   TB_THROW_UNLESS(scratch_->data != nullptr, "sim::GhostPoser: MuJoCo could not allocate scratch data");
+  // Bodies off the ghost's chains (the world, fixed bases) keep the poses of one full pass.
+  mj_kinematics(m, scratch_->data.get());
+}
+
+// The world pose of body b from its parent's and its joints, as mj_kinematics computes it (MuJoCo's engine_core_smooth
+// mj_kinematics: the body frame in the parent's, then each hinge rotates about its anchor and each slide shifts along
+// its axis). Only the ghost's bodies are updated: the full pass also places every geom and site of the scene, which
+// costs as much again as the bodies and is not needed for mocap poses.
+void GhostPoser::BodyKinematics(int b) const {
+  const mjModel* m = model_;
+  mjData* s = scratch_->data.get();
+  mjtNum* xpos = s->xpos + 3 * b;
+  mjtNum* xquat = s->xquat + 4 * b;
+  const int parent = m->body_parentid[b];
+  mju_rotVecQuat(xpos, m->body_pos + 3 * b, s->xquat + 4 * parent);
+  mju_addTo3(xpos, s->xpos + 3 * parent);
+  mju_mulQuat(xquat, s->xquat + 4 * parent, m->body_quat + 4 * b);
+  for (int j = m->body_jntadr[b]; j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+    const int address = m->jnt_qposadr[j];
+    const mjtNum* axis = m->jnt_axis + 3 * j;
+    const mjtNum angle = s->qpos[address] - m->qpos0[address];
+    if (m->jnt_type[j] == mjJNT_SLIDE) {
+      mjtNum world_axis[3];
+      mju_rotVecQuat(world_axis, axis, xquat);
+      mju_addToScl3(xpos, world_axis, angle);
+    } else if (m->jnt_type[j] == mjJNT_HINGE) {
+      mjtNum anchor[3], local[4], offset[3];
+      mju_rotVecQuat(anchor, m->jnt_pos + 3 * j, xquat);
+      mju_addTo3(anchor, xpos);
+      mju_axisAngle2Quat(local, axis, angle);
+      mju_mulQuat(xquat, xquat, local);
+      mju_rotVecQuat(offset, m->jnt_pos + 3 * j, xquat);
+      mju_sub3(xpos, anchor, offset);
+    }
+  }
+  mju_normalize4(xquat);
 }
 
 GhostPoser::GhostPoser(GhostPoser&&) noexcept = default;
@@ -60,7 +104,7 @@ void GhostPoser::PoseGhost(std::span<const double> q, Data& data) {
   }
   mjData* s = scratch_->data.get();
   for (std::size_t i = 0; i < q.size(); ++i) s->qpos[qpos_address_[i]] = q[i];
-  mj_kinematics(model_, s);
+  for (const int b : chain_bodies_) BodyKinematics(b);
   mjData* d = data.raw();
   for (std::size_t i = 0; i < follower_body_.size(); ++i) {
     const int b = follower_body_[i];

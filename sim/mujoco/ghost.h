@@ -4,8 +4,8 @@
 // geoms, see scenes/so101_follower.xml) posed from the leader's joint positions, for a video overlay.
 //
 // Mocap bodies take no part in the dynamics, so posing them never changes the simulation. The poses come from
-// MuJoCo's own kinematics of the follower chain on a scratch mjData: ghost_<B> gets the pose body B would have at
-// the leader's joint positions.
+// MuJoCo's kinematics of the follower's bodies (not its geoms and sites) on a scratch mjData: ghost_<B> gets the
+// pose body B would have at the leader's joint positions.
 
 #include <cstddef>
 #include <cstdint>
@@ -42,12 +42,15 @@ class GhostPoser {
 
  private:
   struct Scratch;
+  void BodyKinematics(int body) const;
+
   std::uint64_t model_id_;
   const mjModel_* model_;
   std::vector<std::string> joint_names_;
   std::vector<int> qpos_address_;
   std::vector<int> follower_body_;  // body ids
   std::vector<int> ghost_mocap_;    // mocap ids of the matching ghost bodies
+  std::vector<int> chain_bodies_;   // the ghosted bodies and their ancestors, parents first
   std::unique_ptr<Scratch> scratch_;
 };
 

@@ -1,25 +1,29 @@
 // teleopbench_bench: closed-loop ticks per second against a bare mj_step loop on the same model, in the same run.
 //
-// Both sides load scenes/so101_follower.xml with the kp998 preset and step it `substeps` times per control tick
-// (the loop's own figure: round(control period / timestep) = 5 at 100 Hz and 2 ms).
-//   BM_ClosedLoopTick   a whole ClosedLoop::Run() of kTicks ticks: the upstream ProfileLeader, the
-//                       so101_follower_joint.yaml graph, the joint action, the ghost, the physics and the recorder
-//   BM_BareMjStepTick   kTicks ticks of: a sinusoidal ctrl written straight into mjData, then `substeps` sim::Step
-// Both report ticks_per_s. Target (issue 4): ClosedLoopTick's rate >= 0.95 x BareMjStepTick's; the README takes
-// the ratio of the two medians of --benchmark_repetitions.
+// Both sides load scenes/so101_follower.xml with the default kp998_kv preset and step it `substeps` times per
+// control tick (the loop's own figure: round(control period / timestep) = 5 at 100 Hz and 2 ms).
+//   BM_ClosedLoopTick/ghost:G  a whole ClosedLoop::Run() of kTicks ticks: the upstream ProfileLeader about the
+//                              scene's home pose (as `teleopbench run` drives it), the so101_follower_joint.yaml
+//                              graph, the joint action, the ghost leader (G = 1) or not, the physics, the contact
+//                              count and the recorder. Scoring (and its kinematics) comes after the run, untimed.
+//   BM_BareMjStepTick          kTicks ticks of: a sinusoidal ctrl written straight into mjData, then `substeps`
+//                              sim::Step
+// All report ticks_per_s. Target: ClosedLoopTick's rate >= 0.98 x BareMjStepTick's, ghost on or off; the README
+// takes the ratio of the medians of --benchmark_repetitions=5.
 
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <numbers>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "devices/profile_leader.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "sim/loop/closed_loop.h"
+#include "sim/mujoco/actuators.h"
 #include "sim/mujoco/model.h"
 #include "tests/support/counting_allocator.h"
 
@@ -34,7 +38,7 @@ constexpr double kDurationS = (static_cast<double>(kTicks) - 0.5) / kControlRate
 std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
 
 sim::Model LoadFollower() {
-  return sim::Model::FromFile(Repo("scenes/so101_follower.xml"), sim::LoadOptions{"kp998"});
+  return sim::Model::FromFile(Repo("scenes/so101_follower.xml"), sim::LoadOptions{"kp998_kv"});
 }
 
 void SetTicksPerSecond(benchmark::State& state) {
@@ -45,10 +49,13 @@ void SetTicksPerSecond(benchmark::State& state) {
 void BM_ClosedLoopTick(benchmark::State& state) {
   const sim::Model model = LoadFollower();
   retarget::Graph graph = pipeline::LoadPipelineFile(Repo("scenes/pipelines/so101_follower_joint.yaml"));
-  devices::ProfileLeader leader(devices::ProfileLeaderConfig{.duration_s = kDurationS});
+  devices::ProfileLeaderConfig profile{.duration_s = kDurationS};
+  profile.center = SyntheticLeaderCenter(model, profile);
+  devices::ProfileLeader leader(profile);
   ClosedLoopConfig config;
   config.duration_s = kDurationS;
   config.control_rate_hz = kControlRateHz;
+  config.pose_ghost = state.range(0) != 0;
   std::int64_t substeps = 0;
   long allocations = 0;
   for (auto _ : state) {
@@ -73,22 +80,36 @@ void BM_ClosedLoopTick(benchmark::State& state) {
   state.counters["allocs_per_run"] =
       benchmark::Counter(static_cast<double>(allocations), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_ClosedLoopTick)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClosedLoopTick)->ArgName("ghost")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_BareMjStepTick(benchmark::State& state) {
   const sim::Model model = LoadFollower();
   sim::Data data(model);
   const int substeps = std::max(1, static_cast<int>(std::lround(1.0 / kControlRateHz / model.timestep())));
-  constexpr double kAmplitude = 0.6;  // rad, as the upstream leader
-  constexpr double kFrequencyHz = 1.0;
-  const std::string keyframe = model.FindId("key", "home") ? "home" : "";
+  // The same motion as the loop's, so both sides do the same physics (contacts included) and the ratio is the
+  // loop's own cost: the upstream profile about the home pose, the gripper's open fraction mapped as the pipeline
+  // maps it (scenes/pipelines/so101_follower_joint.yaml), written straight into ctrl in actuator order.
+  devices::ProfileLeaderConfig profile{.duration_s = kDurationS};
+  profile.center = SyntheticLeaderCenter(model, profile);
+  constexpr double kGripperScale = 1.919863;
+  constexpr double kGripperOffset = -0.174533;
+  std::vector<int> qpos_address;  // per actuator (they are in the profile's joint order)
+  const sim::ActuatorMap actuators(model);
+  for (const sim::JointActuator& actuator : actuators.actuators()) {
+    qpos_address.push_back(actuator.qpos_address);
+  }
   for (auto _ : state) {
-    sim::Reset(model, data, keyframe);  // as ClosedLoop::Run() starts
+    sim::Reset(model, data);
     for (std::int64_t k = 0; k < kTicks; ++k) {
       const double t = static_cast<double>(k) / kControlRateHz;
       std::span<double> ctrl = data.ctrl();
       for (std::size_t i = 0; i < ctrl.size(); ++i) {
-        ctrl[i] = kAmplitude * std::sin(2.0 * std::numbers::pi * kFrequencyHz * t + 0.5 * static_cast<double>(i));
+        const double value = devices::ProfileValue(profile, i, t);
+        ctrl[i] = i + 1 == ctrl.size() ? kGripperOffset + kGripperScale * value : value;
+      }
+      if (k == 0) {  // the loop's start: the follower placed where its first target is
+        for (std::size_t i = 0; i < ctrl.size(); ++i) data.qpos()[static_cast<std::size_t>(qpos_address[i])] = ctrl[i];
+        sim::Forward(model, data);
       }
       for (int s = 0; s < substeps; ++s) sim::Step(model, data);
     }

@@ -1,6 +1,6 @@
 tb_add_test(loop_tests
-  SOURCES closed_loop_test.cc faults_test.cc profile_leader_test.cc
-  LIBS tb::loop tb::devices tb::pipeline)
+  SOURCES closed_loop_test.cc faults_test.cc fidelity_test.cc profile_leader_test.cc
+  LIBS tb::loop tb::devices tb::replay tb::pipeline)
 
 # Its own executable: it links the allocation counter, which replaces operator new.
 tb_add_test(loop_allocation_tests

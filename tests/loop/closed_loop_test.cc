@@ -103,10 +103,10 @@ std::size_t JointIndex(const RunResult& run, const std::string& name) {
   return static_cast<std::size_t>(it - run.joints.begin());
 }
 
-// A chirp the kp998 follower can follow: 0.1 rad from 0.1 to 1 Hz, so the leader's speed stays under
-// 2 pi * 1 Hz * 0.1 rad = 0.63 rad/s, below the preset's speed cap. kp998 folds kv into a joint damping of
-// 3.331 N·m·s/rad while the actuator force is limited to 3.35 N·m, so the follower cannot move much faster than
-// 3.35 / 3.331 ≈ 1 rad/s (measured: 1.30 rad/s at most on the upstream profile, gravity helping).
+// A chirp every preset can follow: 0.1 rad from 0.1 to 1 Hz, so the leader's speed stays under
+// 2 pi * 1 Hz * 0.1 rad = 0.63 rad/s, below even kp998's speed cap (kp998 folds kv into a joint damping of
+// 3.331 N·m·s/rad while the actuator force is limited to 3.35 N·m, so it cannot move much faster than
+// 3.35 / 3.331 ≈ 1 rad/s; measured 1.30 rad/s at most on the upstream profile, gravity helping).
 constexpr double kSlowChirpAmplitude = 0.1;
 constexpr double kSlowChirpEndHz = 1.0;
 constexpr double kRunS = 6.0;
@@ -119,17 +119,17 @@ RunSpec SlowChirp() {
 
 // --- 1. Tracking -----------------------------------------------------------------------------------------------
 
-// Measured aggregate command -> follower RMSE on the slow chirp with kp998: 8.6e-4 rad over 6 s (8.7e-4 over 12 s;
-// max 5.0e-3 rad). The bound is about 2.3x that: room for another compiler or libm, far below the 2.1e-2 rad of
-// kp17.8 on the same input.
+// Measured aggregate command -> follower RMSE on the slow chirp with kp998_kv: 8.6e-4 rad over 6 s (max 5.2e-3
+// rad; kp998 gives the same on so slow a signal). The bound is about 2.3x that: room for another compiler or
+// libm, far below the 2.0e-2 rad of kp17.8 on the same input.
 constexpr double kSlowChirpRmseBound = 2e-3;
-// kp17.8 on the slow chirp measured 2.12e-2 rad, 24x kp998's: it must stay at least 5x worse.
+// kp17.8 on the slow chirp measured 2.05e-2 rad, 24x kp998_kv's: it must stay at least 5x worse.
 constexpr double kSoftPresetFactor = 5.0;
-// The upstream profile (0.6 rad at 2 pi / 90 per 90 Hz frame: 3.8 rad/s peak) is far beyond the speed cap; measured
-// RMSE 0.407 rad, lag 195 ms. Any value above this floor says the follower is speed-limited, not tracking.
+// The upstream profile (0.6 rad at 2 pi / 90 per 90 Hz frame: 3.8 rad/s peak) is far beyond kp998's speed cap;
+// measured RMSE 0.544 rad. Any value above this floor says the follower is speed-limited, not tracking.
 constexpr double kUpstreamRmseFloor = 0.3;
 
-TEST(ClosedLoopTest, Kp998TracksASlowChirp) {
+TEST(ClosedLoopTest, Kp998KvTracksASlowChirp) {
   const RunResult run = RunOnce(SlowChirp());
   EXPECT_EQ(run.stats.ticks, static_cast<std::int64_t>(std::floor(kRunS * 100.0)) + 1);
   EXPECT_GT(AggregateRmse(run), 0.0);
@@ -139,14 +139,14 @@ TEST(ClosedLoopTest, Kp998TracksASlowChirp) {
   }
 }
 
-TEST(ClosedLoopTest, Kp17_8TracksWorseThanKp998) {
+TEST(ClosedLoopTest, Kp17_8TracksWorseThanKp998Kv) {
   RunSpec soft = SlowChirp();
   soft.preset = "kp17.8";
   const double stiff_rmse = AggregateRmse(RunOnce(SlowChirp()));
   const double soft_rmse = AggregateRmse(RunOnce(soft));
   EXPECT_GT(soft_rmse, kSoftPresetFactor * stiff_rmse);
-  // Not on every input: on the upstream profile kp17.8 measured 0.213 rad against kp998's 0.408, because its
-  // joint damping (0.6 N·m·s/rad) does not cap the speed. The slow chirp is the fair comparison.
+  // Not against every preset on every input: on the upstream profile kp17.8 beats kp998, whose folded damping
+  // caps its speed. The slow chirp is the fair comparison.
 }
 
 TEST(ClosedLoopTest, UpstreamProfileIsBeyondTheKp998SpeedCap) {
@@ -164,7 +164,7 @@ constexpr double kControlPeriodS = 0.01;  // 100 Hz, the default control rate
 // The recorded leader is the device value before the device link, the command is ctrl after it, and in joint
 // mode with the identity pipeline the graph adds no delay of its own: the leader -> command lag is the injected
 // delay alone (measured 0.09999 s; 0 without it). The leader -> follower lag minus the undelayed run's isolates
-// it too (measured 0.09845 - 0.0 s): the follower adds no measurable lag on the slow chirp.
+// it too (measured 0.09810 - (-0.00189) s): the follower adds no measurable lag on the slow chirp.
 TEST(ClosedLoopTest, InjectedDeviceDelayIsEstimatedWithinOneControlPeriod) {
   RunSpec delayed = SlowChirp();
   delayed.loop.device_faults.delay_s = kInjectedDelayS;
@@ -188,13 +188,14 @@ TEST(ClosedLoopTest, InjectedDeviceDelayIsEstimatedWithinOneControlPeriod) {
 
 constexpr double kLeaderOffsetRad = 0.1;
 // The follower tracks leader + offset, so leader - follower moves by the offset, give or take the tracking error:
-// measured elbow_flex MAE 0.09963 rad and mean error 0.09963 rad; the undelayed tracking error is at most 3.9e-3
+// measured elbow_flex MAE 0.10027 rad and mean error 0.09978 rad; the undelayed tracking error is at most 3.8e-3
 // rad on that joint, which bounds the deviation. 5e-3 rad holds it with a little room.
 constexpr double kOffsetTolerance = 5e-3;
 // The other joints move by what the elbow's offset changes in their gravity load: measured at most 1.3e-5 rad of
-// MAE (shoulder_lift, which carries the elbow). 1e-4 rad says "unchanged" at 1/1000 of the offset.
+// MAE (measured at most 4.6e-6 rad, shoulder_lift, which carries the elbow). 1e-4 rad says "unchanged" at 1/1000
+// of the offset.
 constexpr double kCouplingTolerance = 1e-4;
-// A flipped joint follows -leader, so the error is 2 x leader: its max is 2 x the amplitude (measured 0.200085
+// A flipped joint follows -leader, so the error is 2 x leader: its max is 2 x the amplitude (measured 0.200115
 // rad for 0.1 rad) and its RMSE twice the leader's RMS; 2e-3 rad is about the tracking error on that joint.
 constexpr double kFlipTolerance = 2e-3;
 
@@ -226,8 +227,8 @@ TEST(ClosedLoopTest, LeaderSignFlipDoublesThatJointsError) {
 
 // --- 4. Task space ---------------------------------------------------------------------------------------------
 
-// The slow chirp through the leader URDF's forward kinematics, IK and the kp998 follower: measured end-effector
-// position error RMSE 0.795 mm, max 3.28 mm (the tracking lag of a moving target; IK converges every tick to
+// The slow chirp through the leader URDF's forward kinematics, IK and the kp998_kv follower: measured end-effector
+// position error RMSE 0.794 mm, max 3.21 mm (the tracking lag of a moving target; IK converges every tick to
 // 1e-5 m). The bounds are about 2x.
 constexpr double kTaskPositionRmseBoundMm = 1.5;
 constexpr double kTaskPositionMaxBoundMm = 6.0;
@@ -350,7 +351,7 @@ constexpr double kDropout = 0.3;
 // The dropped fraction of n Bernoulli(0.3) draws has a standard deviation of sqrt(0.3 * 0.7 / n) = 0.020 for the
 // 541 samples of 6 s at 90 Hz; measured 0.268 with seed 1. ±0.05 is 2.5 sigma.
 constexpr double kDropoutTolerance = 0.05;
-// Holding the last frame through the losses: measured aggregate RMSE 3.3e-3 rad against 8.6e-4 without.
+// Holding the last frame through the losses: measured aggregate RMSE 3.0e-3 rad against 8.6e-4 without.
 constexpr double kHeldRmseBound = 1e-2;
 
 TEST(ClosedLoopTest, DeviceDropoutIsCountedAndTheLoopHolds) {

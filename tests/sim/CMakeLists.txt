@@ -6,5 +6,6 @@ tb_add_test(sim_tests
     ik_test.cc
     model_test.cc
     scenes_test.cc
+    step_response_test.cc
   LIBS tb::sim tb::kinematics
   LABELS mujoco)
