@@ -36,10 +36,32 @@ assert mujoco == 222, f"versions.mujoco is {mujoco!r}"
   [[ $(ls -A "$dir" | grep -c '\.tmp$' || true) -eq 0 ]] || fail "a temporary file was left in $dir"
 }
 
-# The defaults: synthetic upstream leader, kp998, joint action; 2 s at 100 Hz = 201 ticks.
+# The defaults: synthetic upstream leader, kp998_kv, joint action, the follower placed at the leader, scored from
+# the first tick; 2 s at 100 Hz = 201 ticks.
 "$bin" run --duration 2 --out "$work/joint" >"$work/joint.out" 2>"$work/joint.err" ||
   fail "run on the defaults exited with $?: $(cat "$work/joint.err")"
 check_outputs "$work/joint" 201
+grep -qF "initial pose leader (placed at tick 0); scored from 0 s (201 of 201 ticks)" "$work/joint.out" ||
+  fail "the summary does not state the start and the settle window: $(head -n 1 "$work/joint.out")"
+for key in '"preset": "kp998_kv"' '"initial_pose": "leader"' '"limit_excess"' '"world_contact_ticks": 0'; do
+  grep -qF -- "$key" "$work/joint/report.json" || fail "report.json lacks $key"
+done
+
+# --preset's help lists every gain preset the bundled scene declares.
+help=$("$bin" run --help)
+for preset in $(grep -o 'gain_preset:[A-Za-z0-9_.]*' scenes/so101_follower.xml | cut -d: -f2); do
+  [[ $help == *"$preset"* ]] || fail "run --help does not list the scene's preset $preset"
+done
+
+# A start away from the leader gets a 1 s settle window unless --score-from says otherwise.
+"$bin" run --duration 2 --initial-pose home --out "$work/home" >"$work/home.out" 2>/dev/null ||
+  fail "--initial-pose home failed"
+grep -qF "initial pose home; scored from 1 s (101 of 201 ticks)" "$work/home.out" ||
+  fail "--initial-pose home: $(head -n 1 "$work/home.out")"
+"$bin" run --duration 2 --initial-pose zero --score-from 0.5 --out "$work/zero" >"$work/zero.out" 2>/dev/null ||
+  fail "--initial-pose zero --score-from 0.5 failed"
+grep -qF "scored from 0.5 s (151 of 201 ticks)" "$work/zero.out" || fail "--score-from 0.5: $(head -n 1 "$work/zero.out")"
+grep -qF '"score_from_s": 0.5' "$work/zero/report.json" || fail "report.json does not echo score_from_s"
 
 # Task space: the ee_pose pipeline and differential IK.
 "$bin" run --duration 2 --action task --out "$work/task" >/dev/null 2>"$work/task.err" ||
@@ -67,6 +89,10 @@ expect_error() {
 
 expect_error missing_trace nope.csv --duration 2 --stream nope.csv --out "$work/missing"
 expect_error bad_offset --device-offset --duration 2 --device-offset bogus --out "$work/bad_offset"
-[[ ! -e $work/missing && ! -e $work/bad_offset ]] || fail "a failed run left an output directory"
+expect_error bad_pose "--initial-pose: initial pose 'sofa' is not one of [leader, zero, home, rest]" --duration 2 \
+  --initial-pose sofa --out "$work/bad_pose"
+expect_error bad_window "--score-from must be in [0, --duration = 2)" --duration 2 --score-from 2 --out "$work/bad_window"
+[[ ! -e $work/missing && ! -e $work/bad_offset && ! -e $work/bad_pose && ! -e $work/bad_window ]] ||
+  fail "a failed run left an output directory"
 
 echo "run_smoke: OK"
