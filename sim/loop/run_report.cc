@@ -106,7 +106,7 @@ json StatsToJson(const ClosedLoopStats& s) {
   }
   json limits = json::object();
   for (const JointLimitStats& limit : s.limits) {
-    limits[limit.joint] = {{"ticks_beyond", limit.ticks_beyond},
+    limits[limit.joint] = {{"ticks", limit.ticks_beyond},
                            {"max_excess_deg", limit.max_excess_rad * 180.0 / std::numbers::pi}};
   }
   return {{"ticks", s.ticks},

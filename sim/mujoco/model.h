@@ -3,7 +3,7 @@
 // RAII ownership of MuJoCo's mjModel and mjData (design guide §1 lesson 1, §6.2: Model is const after load, Data is
 // the workspace), the MuJoCo error and warning handlers, and per-step warning read-out.
 //
-//   const sim::Model model = sim::Model::FromFile("scenes/so101_follower.xml", {.gain_preset = "kp998"});
+//   const sim::Model model = sim::Model::FromFile("scenes/so101_follower.xml", {.gain_preset = "kp998_kv"});
 //   sim::Data data(model);
 //   sim::Step(model, data);
 //   const sim::StepWarnings warnings = sim::TakeWarnings(data);   // MuJoCo's counters since the last call

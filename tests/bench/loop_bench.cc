@@ -26,6 +26,7 @@
 #include "sim/mujoco/actuators.h"
 #include "sim/mujoco/model.h"
 #include "tests/support/counting_allocator.h"
+#include "tests/support/repo.h"
 
 namespace tb::loop {
 namespace {
@@ -35,7 +36,7 @@ constexpr double kControlRateHz = 100.0;
 // floor(duration * rate) + 1 ticks: a duration just under kTicks periods gives exactly kTicks ticks.
 constexpr double kDurationS = (static_cast<double>(kTicks) - 0.5) / kControlRateHz;
 
-std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
+using tb::testing::Repo;
 
 sim::Model LoadFollower() {
   return sim::Model::FromFile(Repo("scenes/so101_follower.xml"), sim::LoadOptions{"kp998_kv"});

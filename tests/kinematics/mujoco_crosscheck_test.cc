@@ -21,6 +21,7 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include "tests/support/repo.h"
 #include "retarget/kinematics/forward_kinematics.h"
 #include "retarget/kinematics/model.h"
 #include "tests/kinematics/mujoco_urdf.h"
@@ -49,7 +50,7 @@ std::string Scientific(double value) {
   return out.str();
 }
 
-std::string Repo(const char* path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
+using tb::testing::Repo;
 
 // The larger of two errors with their context, to report the worst case rather than a thousand failures.
 struct WorstError {

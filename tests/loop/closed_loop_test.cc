@@ -22,6 +22,7 @@
 #include "retarget/core/error.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "sim/mujoco/model.h"
+#include "tests/support/repo.h"
 #include "sim/scoring/lag.h"
 
 namespace tb::loop {
@@ -31,11 +32,10 @@ using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
-
-const std::string kScene = "scenes/so101_follower.xml";
-const std::string kJointPipeline = "scenes/pipelines/so101_follower_joint.yaml";
-const std::string kTaskPipeline = "scenes/pipelines/so101_follower_task.yaml";
+using tb::testing::Repo;
+const std::string kScene(tb::testing::kSo101Scene);
+const std::string kJointPipeline(tb::testing::kSo101JointPipeline);
+const std::string kTaskPipeline(tb::testing::kSo101TaskPipeline);
 constexpr std::size_t kArmJoints = 5;  // the scored joints before the gripper, whose units differ from the leader's
 
 // One closed-loop run's set-up.

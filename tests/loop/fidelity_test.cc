@@ -24,6 +24,7 @@
 #include "sim/loop/closed_loop.h"
 #include "sim/mujoco/actuators.h"
 #include "sim/mujoco/model.h"
+#include "tests/support/repo.h"
 
 namespace tb::loop {
 namespace {
@@ -31,11 +32,10 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
-
-const std::string kScene = "scenes/so101_follower.xml";
-const std::string kJointPipeline = "scenes/pipelines/so101_follower_joint.yaml";
-const std::string kTaskPipeline = "scenes/pipelines/so101_follower_task.yaml";
+using tb::testing::Repo;
+const std::string kScene(tb::testing::kSo101Scene);
+const std::string kJointPipeline(tb::testing::kSo101JointPipeline);
+const std::string kTaskPipeline(tb::testing::kSo101TaskPipeline);
 constexpr double kControlPeriodS = 0.01;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 

@@ -14,11 +14,12 @@
 #include "sim/loop/closed_loop.h"
 #include "sim/mujoco/model.h"
 #include "tests/support/counting_allocator.h"
+#include "tests/support/repo.h"
 
 namespace tb::loop {
 namespace {
 
-std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
+using tb::testing::Repo;
 
 struct Setup {
   std::string pipeline = "scenes/pipelines/so101_follower_joint.yaml";
@@ -28,7 +29,7 @@ struct Setup {
 
 // The allocations of one Run() of a freshly built loop of `duration_s`.
 long RunAllocations(const Setup& setup, double duration_s) {
-  const sim::Model model = sim::Model::FromFile(Repo("scenes/so101_follower.xml"), sim::LoadOptions{"kp998"});
+  const sim::Model model = sim::Model::FromFile(Repo("scenes/so101_follower.xml"), sim::LoadOptions{"kp998_kv"});
   retarget::Graph graph = pipeline::LoadPipelineFile(Repo(setup.pipeline));
   devices::ProfileLeader leader(devices::ProfileLeaderConfig{
       .profile = devices::LeaderProfile::kChirp, .amplitude = 0.1, .duration_s = duration_s});

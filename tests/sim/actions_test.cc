@@ -89,7 +89,7 @@ TEST_F(ActionTest, LeaderPoseGoesThroughXflAndScale) {
 }
 
 TEST_F(ActionTest, TaskActionTracksAnEePoseOnTheFollower) {
-  const Model model = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998"});
+  const Model model = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998_kv"});
   Data data(model);
   TaskAction action(model, {});
   action.Seed(data);
@@ -107,7 +107,7 @@ TEST_F(ActionTest, TaskActionTracksAnEePoseOnTheFollower) {
   EXPECT_LE(result.ik.orientation_error_rad, std::numbers::pi / 180.0);
   for (std::size_t i = 0; i < q_target.size(); ++i) EXPECT_NEAR(action.joint_solution()[i], q_target[i], 1e-3);
   EXPECT_DOUBLE_EQ(result.gripper_ctrl, action.MapGripper(0.25));
-  // The follower gets there: 1.5 s of kp998 servoing.
+  // The follower gets there: 1.5 s of kp998_kv servoing.
   for (int i = 0; i < 750; ++i) Step(model, data);
   EXPECT_FALSE(TakeWarnings(data).any());
   const ActuatorMap actuators(model);

@@ -144,11 +144,11 @@ TEST_F(SceneTest, GainPresetsFollowTheReferenceTable) {
   }
 }
 
-// kp998 saturates at 3.35 N·m / 998.22 ≈ 3.4 mrad of error (§1.5); gravity on the shoulder is well below 3.35 N·m, so
-// after settling the static error is gravity torque / kp: well under a milliradian. 1.5 s settles it (ζ ≈ 0.3).
-TEST_F(SceneTest, Kp998HoldsAStaticTarget) {
+// kp 998.22 saturates at 3.35 N·m / 998.22 ≈ 3.4 mrad of error; gravity on the shoulder is well below 3.35 N·m, so
+// after settling the static error is gravity torque / kp: well under a milliradian. 1.5 s settles it.
+TEST_F(SceneTest, DefaultPresetHoldsAStaticTarget) {
   constexpr double kHoldTolRad = 2e-3;
-  const Model model = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998"});
+  const Model model = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998_kv"});
   Data data(model);
   const JointAction action(model, kSo101Joints);
   const std::array<double, 6> target = {0.3, -0.4, 0.6, -0.2, 1.0, 0.5};

@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 
 #include "sim/mujoco/model.h"
+#include "tests/support/repo.h"
 
 namespace tb::sim::testing {
 
-inline std::string Repo(const std::string& path) { return std::string(TB_SOURCE_DIR) + "/" + path; }
-
-inline const std::string kSo101Scene = "scenes/so101_follower.xml";
-inline const std::string kPandaScene = "scenes/panda_follower.xml";
+using tb::testing::Repo;
+inline const std::string kSo101Scene(tb::testing::kSo101Scene);
+inline const std::string kPandaScene(tb::testing::kPandaScene);
 
 /// Fails the test if MuJoCo's warning handler fired while it ran (MuJoCo's own test fixture does the same).
 class SimTest : public ::testing::Test {
