@@ -81,6 +81,14 @@ class Node {
 
   virtual void Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) = 0;
 
+  /// The label of each element of output `output` when it is one flat array whose elements have names (a
+  /// TensorReorderer's action: its output_order); empty otherwise, the default. A consumer maps an action to
+  /// actuators through it without knowing which kind of node made the action.
+  virtual std::vector<std::string> OutputElementLabels(std::size_t output) const {
+    (void)output;
+    return {};
+  }
+
   /// The affine map from a device joint to the output element labelled `label`, if this node emits that label as
   /// such a map (with its current parameters); nullopt otherwise, the default.
   virtual std::optional<DeviceJointAffine> DeviceJointAffineOf(std::string_view label) const {

@@ -52,6 +52,11 @@ class TensorReorderer final : public Node {
 
   void Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) override;
 
+  /// The action's element labels: output_order.
+  std::vector<std::string> OutputElementLabels(std::size_t output) const override {
+    return output == 0 ? config_.output_order : std::vector<std::string>();
+  }
+
  private:
   struct Source {
     std::size_t input;

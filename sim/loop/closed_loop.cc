@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "retarget/core/error.h"
-#include "retarget/nodes/tensor_reorderer.h"
 #include "sim/mujoco/ghost.h"
 
 namespace tb::loop {
@@ -95,16 +94,13 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
 
   action_labels_ = config_.action_labels;
   if (action_labels_.empty()) {
-    const retarget::Node& producer = graph_.output_node(action_id_);
-    if (producer.kind() == retarget::TensorReorderer::kKind) {
-      action_labels_ = static_cast<const retarget::TensorReorderer&>(producer).config().output_order;
-    }
+    action_labels_ = graph_.output_node(action_id_).OutputElementLabels(graph_.output_port(action_id_));
   }
 
   site_ = std::make_unique<sim::DifferentialIk>(model_, config_.task.ik);
   if (config_.action_mode == ActionMode::kJoint) {
     TB_THROW_UNLESS(!action_labels_.empty(), "ClosedLoop(): joint mode needs the action's labels; graph output '",
-                    config_.action_output, "' is not a TensorReorderer's, so give them explicitly");
+                    config_.action_output, "' has no element labels (a TensorReorderer's has), so give them explicitly");
     TB_THROW_UNLESS(action_labels_.size() == action_size, "ClosedLoop(): graph output '", config_.action_output,
                     "' has ", action_size, " values but ", action_labels_.size(), " labels ",
                     FormatNameList(action_labels_));

@@ -56,6 +56,17 @@ TEST(TensorReordererTest, Specs) {
 }
 
 // Upstream's verified example, except that its "missing" label (0.0 there) is an error here; see below.
+// The action's labels are a query every node answers, so a consumer needs no cast to the reorderer's type.
+TEST(TensorReordererTest, OutputElementLabelsAreTheOutputOrder) {
+  const TensorReorderer reorderer("tr", {.inputs = {{"a", {"x", "y"}, kScalar}}, .output_order = {"y", "x"}});
+  const Node& node = reorderer;
+  EXPECT_EQ(node.OutputElementLabels(0), (std::vector<std::string>{"y", "x"}));
+  EXPECT_TRUE(node.OutputElementLabels(1).empty());
+  // A node whose output is not a labelled array answers with nothing.
+  const JointStateRetargeter retargeter("r", JointStateRetargeterMode::kJoint, {.device_joints = {"x"}});
+  EXPECT_TRUE(static_cast<const Node&>(retargeter).OutputElementLabels(0).empty());
+}
+
 TEST(TensorReordererTest, WorkedExample) {
   ReordererGraph graph({.inputs = {{"a", {"x", "y"}, kScalar}, {"b", {"p", "q", "r"}, kArray}},
                         .output_order = {"r", "x", "q", "x"}});
