@@ -33,15 +33,27 @@ std::string_view ReadStatusName(ReadStatus status);
 
 /// Counters a device keeps over its lifetime (reported by the loop and by `teleopbench record`).
 struct DeviceCounters {
-  std::int64_t reads = 0;
-  std::int64_t ok_reads = 0;
-  std::int64_t partial_reads = 0;
-  std::int64_t failed_reads = 0;  ///< kNoData or kDisconnected
-  std::int64_t timeouts = 0;
+  std::int64_t reads = 0;           ///< Read() calls on the active device (counted by LeaderDevice)
+  std::int64_t ok_reads = 0;        ///< ... that returned kOk
+  std::int64_t partial_reads = 0;   ///< ... kPartial
+  std::int64_t failed_reads = 0;    ///< ... kNoData or kDisconnected
+  std::int64_t inactive_reads = 0;  ///< Read() calls while the device was not active (answered kNoData)
+  std::int64_t timeouts = 0;        ///< device-specific from here on: kept by the device itself
   std::int64_t checksum_errors = 0;
   std::int64_t reconnects = 0;
 };
 
+/// A leader device. The lifecycle is enforced here, once for every device (ros2_control's LifecycleNode idea):
+/// the public transitions check the current state, throw naming the device and both states when the transition is
+/// not allowed, and call the device's protected hook; Read counts every read and its status. A device implements
+/// the hooks only.
+///
+///   unconfigured --Open--> inactive --Activate--> active --Deactivate--> inactive --Close--> unconfigured
+///   any state --Finalize--> finalized (closing first); nothing is allowed after it
+///
+/// Close() from active deactivates first; Close() when unconfigured does nothing, so teardown is always safe.
+/// Read() on a device that is not active is not a per-frame problem but a caller's mistake that must not stop a
+/// control loop: it answers kNoData without touching the device and is counted in inactive_reads.
 class LeaderDevice {
  public:
   virtual ~LeaderDevice() = default;
@@ -53,27 +65,41 @@ class LeaderDevice {
   virtual const std::string& device_id() const = 0;
   LifecycleState state() const { return state_; }
 
-  /// Unconfigured -> Inactive: open the port or file, check the device answers. @throws std::exception with a
-  /// message naming the port or file on failure.
-  virtual void Open() = 0;
-  /// Inactive -> Active: e.g. torque off so a human can move the leader. @throws std::exception on failure.
-  virtual void Activate() = 0;
+  /// Unconfigured -> Inactive: open the port or file, check the device answers. @throws std::exception naming the
+  /// port or file on failure (the device stays unconfigured), or naming the state if it is not unconfigured.
+  void Open();
+  /// Inactive -> Active: e.g. torque off so a human can move the leader. @throws std::exception on failure or from
+  /// another state.
+  void Activate();
   /// Reads one frame into `frame` (reusing its storage: no allocation once warmed up). `now_ns` is the loop's
   /// clock (sim time in replay and tests, the monotonic clock live); the device does not read its own clock for
-  /// the frame's arrival time. Never throws for per-read problems. @pre state() == kActive.
-  virtual ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame) = 0;
-  /// Active -> Inactive.
-  virtual void Deactivate() = 0;
-  /// -> Finalized (or back to Unconfigured for devices that can be re-opened).
-  virtual void Close() = 0;
+  /// the frame's arrival time. Never throws for per-read problems.
+  ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame);
+  /// Active -> Inactive. @throws std::exception from another state.
+  void Deactivate();
+  /// Inactive (or active, deactivating first) -> Unconfigured; the device can be opened again. A no-op when
+  /// unconfigured. @throws std::exception when finalized.
+  void Close();
+  /// Closes if needed, then -> Finalized.
+  void Finalize();
 
   const DeviceCounters& counters() const { return counters_; }
 
  protected:
-  void set_state(LifecycleState state) { state_ = state; }
+  /// The hooks: called by the transitions above in the right state only. OnOpen/OnActivate may throw (the state
+  /// is then left unchanged); OnRead must not throw for per-read problems; OnDeactivate and OnClose must not throw.
+  virtual void OnOpen() = 0;
+  virtual void OnActivate() {}
+  virtual ReadStatus OnRead(std::int64_t now_ns, JointStateFrame& frame) = 0;
+  virtual void OnDeactivate() {}
+  virtual void OnClose() {}
+
+  /// The device-specific counters (timeouts, checksum errors, reconnects). The read counts are LeaderDevice's.
   DeviceCounters& mutable_counters() { return counters_; }
 
  private:
+  void Expect(LifecycleState expected, std::string_view transition) const;
+
   LifecycleState state_ = LifecycleState::kUnconfigured;
   DeviceCounters counters_;
 };

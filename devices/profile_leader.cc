@@ -86,18 +86,12 @@ ProfileLeader::ProfileLeader(ProfileLeaderConfig config) : config_(std::move(con
   }
 }
 
-void ProfileLeader::Open() { set_state(LifecycleState::kInactive); }
-void ProfileLeader::Activate() {
+void ProfileLeader::OnActivate() {
   started_ = false;
   next_sample_ = 0;
-  set_state(LifecycleState::kActive);
 }
-void ProfileLeader::Deactivate() { set_state(LifecycleState::kInactive); }
-void ProfileLeader::Close() { set_state(LifecycleState::kUnconfigured); }
 
-ReadStatus ProfileLeader::Read(std::int64_t now_ns, JointStateFrame& frame) {
-  DeviceCounters& counters = mutable_counters();
-  ++counters.reads;
+ReadStatus ProfileLeader::OnRead(std::int64_t now_ns, JointStateFrame& frame) {
   if (!started_) {
     started_ = true;
     origin_ns_ = now_ns;
@@ -107,10 +101,7 @@ ReadStatus ProfileLeader::Read(std::int64_t now_ns, JointStateFrame& frame) {
   // that computes the due time by the same rounding from landing one sample late.
   const double elapsed_s = static_cast<double>(now_ns - origin_ns_) * 1e-9;
   const auto k = static_cast<std::int64_t>(std::floor(elapsed_s * config_.rate_hz + 1e-6));
-  if (k < next_sample_) {
-    ++counters.failed_reads;
-    return ReadStatus::kNoData;
-  }
+  if (k < next_sample_) return ReadStatus::kNoData;
   next_sample_ = k + 1;
   const double t_s = static_cast<double>(k) / config_.rate_hz;
   frame.device_id.assign(config_.device_id);
@@ -125,7 +116,6 @@ ReadStatus ProfileLeader::Read(std::int64_t now_ns, JointStateFrame& frame) {
     joint.has_velocity = false;
     joint.has_effort = false;
   }
-  ++counters.ok_reads;
   return ReadStatus::kOk;
 }
 

@@ -57,13 +57,12 @@ class ProfileLeader final : public LeaderDevice {
   explicit ProfileLeader(ProfileLeaderConfig config);
 
   const std::string& device_id() const override { return config_.device_id; }
-  void Open() override;
-  void Activate() override;
+ protected:
+  void OnOpen() override {}
+  void OnActivate() override;
   /// The newest sample due at `now_ns` (kOk), or kNoData if it was already returned. A slow caller skips samples,
   /// as it would with a real device. sample_time_ns is the sample's due time; arrival_time_ns is now_ns.
-  ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame) override;
-  void Deactivate() override;
-  void Close() override;
+  ReadStatus OnRead(std::int64_t now_ns, JointStateFrame& frame) override;
 
  private:
   ProfileLeaderConfig config_;

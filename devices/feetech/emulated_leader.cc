@@ -24,43 +24,41 @@ EmulatedSo101Leader::EmulatedSo101Leader(EmulatedSo101LeaderConfig config) : con
   config_.leader.baud_rate = config_.bus.baud_rate;
 }
 
-EmulatedSo101Leader::~EmulatedSo101Leader() { Close(); }
+EmulatedSo101Leader::~EmulatedSo101Leader() { StopEmulator(); }  // the hooks are not called from a destructor
 
-void EmulatedSo101Leader::Open() {
+void EmulatedSo101Leader::OnOpen() {
   bus_ = std::make_unique<EmulatedBus>(config_.bus);
   bus_->Start();
   leader_ = std::make_unique<So101Leader>(config_.leader);
+  // If this throws, the emulator keeps running until the next Open replaces it or the destructor stops it.
   leader_->Open();
-  set_state(devices::LifecycleState::kInactive);
 }
 
-void EmulatedSo101Leader::Activate() {
-  leader_->Activate();
-  set_state(devices::LifecycleState::kActive);
-}
+void EmulatedSo101Leader::OnActivate() { leader_->Activate(); }
 
-devices::ReadStatus EmulatedSo101Leader::Read(std::int64_t now_ns, JointStateFrame& frame) {
+devices::ReadStatus EmulatedSo101Leader::OnRead(std::int64_t now_ns, JointStateFrame& frame) {
   const devices::ReadStatus status = leader_->Read(now_ns, frame);
-  mutable_counters() = leader_->counters();
+  // The read counts are LeaderDevice's own; the driver's fault counters are copied.
+  devices::DeviceCounters& counters = mutable_counters();
+  counters.timeouts = leader_->counters().timeouts;
+  counters.checksum_errors = leader_->counters().checksum_errors;
+  counters.reconnects = leader_->counters().reconnects;
   return status;
 }
 
-void EmulatedSo101Leader::Deactivate() {
-  if (leader_ && leader_->state() == devices::LifecycleState::kActive) leader_->Deactivate();
-  set_state(devices::LifecycleState::kInactive);
-}
+void EmulatedSo101Leader::OnDeactivate() { leader_->Deactivate(); }
 
-void EmulatedSo101Leader::Close() {
+void EmulatedSo101Leader::OnClose() { StopEmulator(); }
+
+void EmulatedSo101Leader::StopEmulator() {
   if (leader_) {
-    if (leader_->state() == devices::LifecycleState::kActive) leader_->Deactivate();
-    if (leader_->state() == devices::LifecycleState::kInactive) leader_->Close();
+    leader_->Close();
     leader_.reset();
   }
   if (bus_) {
     bus_->Stop();
     bus_.reset();
   }
-  set_state(devices::LifecycleState::kUnconfigured);
 }
 
 }  // namespace tb::feetech

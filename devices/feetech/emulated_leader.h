@@ -25,18 +25,22 @@ class EmulatedSo101Leader final : public devices::LeaderDevice {
   ~EmulatedSo101Leader() override;
 
   const std::string& device_id() const override { return config_.leader.device_id; }
-  /// Starts the emulator, then opens the driver on it. @throws std::exception as EmulatedBus::Start and
-  /// So101Leader::Open.
-  void Open() override;
-  void Activate() override;
-  devices::ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame) override;
-  void Deactivate() override;
-  /// Closes the driver and stops the emulator.
-  void Close() override;
 
   EmulatedBus& bus() { return *bus_; }
 
+ protected:
+  /// Starts the emulator, then opens the driver on it. @throws std::exception as EmulatedBus::Start and
+  /// So101Leader::Open.
+  void OnOpen() override;
+  void OnActivate() override;
+  devices::ReadStatus OnRead(std::int64_t now_ns, JointStateFrame& frame) override;
+  void OnDeactivate() override;
+  /// Closes the driver and stops the emulator.
+  void OnClose() override;
+
  private:
+  void StopEmulator();
+
   EmulatedSo101LeaderConfig config_;
   std::unique_ptr<EmulatedBus> bus_;
   std::unique_ptr<So101Leader> leader_;

@@ -53,7 +53,7 @@ So101Leader::So101Leader(So101LeaderConfig config) : config_(std::move(config)),
   }
 }
 
-So101Leader::~So101Leader() { port_.Close(); }
+So101Leader::~So101Leader() { port_.Close(); }  // the hooks are not called from a destructor
 
 double So101Leader::bus_limit_hz() const {
   const auto wire = SyncReadWireTime(kNumJoints, 2, config_.baud_rate, config_.timing.return_delay_us);
@@ -70,9 +70,7 @@ double So101Leader::ToJointValue(const Joint& joint, int ticks) const {
   return joint.sign * (clamped - joint.home_ticks) * kRadiansPerTick;
 }
 
-void So101Leader::Open() {
-  TB_THROW_UNLESS(state() == LifecycleState::kUnconfigured, "So101Leader::Open(): '", config_.port,
-                  "': already open (state ", devices::LifecycleStateName(state()), ")");
+void So101Leader::OnOpen() {
   if (config_.read_rate_hz > 0.0) {
     TB_THROW_UNLESS(config_.read_rate_hz <= bus_limit_hz(), "So101Leader::Open(): '", config_.port, "': read rate ",
                     config_.read_rate_hz, " Hz exceeds the bus limit of ", bus_limit_hz(), " Hz at ",
@@ -113,7 +111,6 @@ void So101Leader::Open() {
   }
   disconnected_ = false;
   has_read_ = false;
-  set_state(LifecycleState::kInactive);
 }
 
 void So101Leader::TorqueOff() {
@@ -129,21 +126,9 @@ void So101Leader::TorqueOff() {
   }
 }
 
-void So101Leader::Activate() {
-  TB_THROW_UNLESS(state() == LifecycleState::kInactive, "So101Leader::Activate(): '", config_.port,
-                  "': not open (state ", devices::LifecycleStateName(state()), ")");
-  TorqueOff();
-  set_state(LifecycleState::kActive);
-}
+void So101Leader::OnActivate() { TorqueOff(); }
 
-void So101Leader::Deactivate() {
-  if (state() == LifecycleState::kActive) set_state(LifecycleState::kInactive);
-}
-
-void So101Leader::Close() {
-  port_.Close();
-  set_state(LifecycleState::kUnconfigured);
-}
+void So101Leader::OnClose() { port_.Close(); }
 
 bool So101Leader::TryReconnect(std::int64_t now_ns) {
   if (now_ns - last_reconnect_attempt_ns_ < static_cast<std::int64_t>(config_.reconnect_interval_ms) * 1'000'000) {
@@ -173,19 +158,16 @@ void So101Leader::FillFrame(std::int64_t now_ns, JointStateFrame& frame) const {
   frame.arrival_time_ns = now_ns;
 }
 
-ReadStatus So101Leader::Read(std::int64_t now_ns, JointStateFrame& frame) {
-  if (state() != LifecycleState::kActive) return ReadStatus::kNoData;
-  // Rate limiting is not a bus read: nothing is counted.
+ReadStatus So101Leader::OnRead(std::int64_t now_ns, JointStateFrame& frame) {
+  // Rate limiting: no bus read this time (LeaderDevice counts it as a read that found no data).
   if (read_period_ns_ > 0 && has_read_ && now_ns - last_bus_read_ns_ < read_period_ns_) return ReadStatus::kNoData;
   devices::DeviceCounters& device_counters = mutable_counters();
-  ++device_counters.reads;
   has_read_ = true;
   last_bus_read_ns_ = now_ns;
 
   auto disconnected = [&] {
     port_.Close();
     disconnected_ = true;
-    ++device_counters.failed_reads;
     valid_.fill(false);
     FillFrame(now_ns, frame);
     return ReadStatus::kDisconnected;
@@ -248,17 +230,9 @@ ReadStatus So101Leader::Read(std::int64_t now_ns, JointStateFrame& frame) {
       ++servo_counters_[i].invalid_frames;
     }
   }
-  if (num_valid == 0) {
-    ++device_counters.failed_reads;
-    return ReadStatus::kNoData;  // every servo silent: the frame is left as it was
-  }
+  if (num_valid == 0) return ReadStatus::kNoData;  // every servo silent: the frame is left as it was
   FillFrame(now_ns, frame);
-  if (num_valid == kNumJoints) {
-    ++device_counters.ok_reads;
-    return ReadStatus::kOk;
-  }
-  ++device_counters.partial_reads;
-  return ReadStatus::kPartial;
+  return num_valid == kNumJoints ? ReadStatus::kOk : ReadStatus::kPartial;
 }
 
 }  // namespace tb::feetech

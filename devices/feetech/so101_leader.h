@@ -61,22 +61,23 @@ class So101Leader final : public devices::LeaderDevice {
   ~So101Leader() override;
 
   const std::string& device_id() const override { return config_.device_id; }
-  /// Opens the port and pings every servo. @throws std::exception naming the port if it cannot be opened, if no
-  /// servo answers, or if read_rate_hz exceeds the bus limit.
-  void Open() override;
-  /// Torque off (and EEPROM unlock) on every servo, so a person can move the arm. A servo that does not answer is
-  /// counted, not fatal: its joint reads invalid.
-  void Activate() override;
-  devices::ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame) override;
-  void Deactivate() override;
-  /// Closes the port; the device can be opened again.
-  void Close() override;
 
   /// The full-arm read-rate limit from wire time (SYNC READ request + six replies at 10 bits/byte, return delays).
   double bus_limit_hz() const;
   const ServoCounters& servo_counters(std::size_t joint) const { return servo_counters_.at(joint); }
   const BusCounters& bus_counters() const { return bus_.counters(); }
   const So101LeaderConfig& config() const { return config_; }
+
+ protected:
+  /// Opens the port and pings every servo. @throws std::exception naming the port if it cannot be opened, if no
+  /// servo answers, or if read_rate_hz exceeds the bus limit.
+  void OnOpen() override;
+  /// Torque off (and EEPROM unlock) on every servo, so a person can move the arm. A servo that does not answer is
+  /// counted, not fatal: its joint reads invalid.
+  void OnActivate() override;
+  devices::ReadStatus OnRead(std::int64_t now_ns, JointStateFrame& frame) override;
+  /// Closes the port; the device can be opened again.
+  void OnClose() override;
 
  private:
   struct Joint {

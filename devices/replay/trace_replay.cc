@@ -13,20 +13,16 @@ TraceReplay::TraceReplay(std::string path, TraceReplayConfig config)
 TraceReplay::TraceReplay(JointTrace trace, TraceReplayConfig config)
     : config_(std::move(config)), trace_(std::move(trace)), device_id_(config_.device_id) {}
 
-void TraceReplay::Open() {
+void TraceReplay::OnOpen() {
   if (!path_.empty()) trace_ = LoadTrace(path_);
   TB_THROW_UNLESS(!trace_.frames.empty(), "TraceReplay::Open(): '", path_.empty() ? "<memory>" : path_,
                   "' holds no samples");
   if (config_.device_id.empty()) device_id_ = trace_.frames.front().device_id;
-  set_state(LifecycleState::kInactive);
 }
 
-void TraceReplay::Activate() {
-  TB_THROW_UNLESS(state() == LifecycleState::kInactive, "TraceReplay::Activate(): device is ",
-                  LifecycleStateName(state()), ", expected inactive");
+void TraceReplay::OnActivate() {
   started_ = false;
   next_ = 0;
-  set_state(LifecycleState::kActive);
 }
 
 std::int64_t TraceReplay::Clock(std::int64_t now_ns) const {
@@ -35,10 +31,7 @@ std::int64_t TraceReplay::Clock(std::int64_t now_ns) const {
       .count();
 }
 
-ReadStatus TraceReplay::Read(std::int64_t now_ns, JointStateFrame& frame) {
-  TB_DEMAND(state() == LifecycleState::kActive);
-  DeviceCounters& counters = mutable_counters();
-  ++counters.reads;
+ReadStatus TraceReplay::OnRead(std::int64_t now_ns, JointStateFrame& frame) {
   const std::int64_t clock = Clock(now_ns);
   if (!started_) {
     started_ = true;
@@ -55,10 +48,7 @@ ReadStatus TraceReplay::Read(std::int64_t now_ns, JointStateFrame& frame) {
   }
   // The newest sample due at or before the clock, searching forward from the first one not yet returned.
   std::size_t due = next_;
-  if (origin_ns_ + (frames[due].sample_time_ns - t0) > clock) {
-    ++counters.failed_reads;
-    return ReadStatus::kNoData;
-  }
+  if (origin_ns_ + (frames[due].sample_time_ns - t0) > clock) return ReadStatus::kNoData;
   while (due + 1 < frames.size() && origin_ns_ + (frames[due + 1].sample_time_ns - t0) <= clock) ++due;
   skipped_ += static_cast<std::int64_t>(due - next_);
   next_ = due + 1;
@@ -69,11 +59,7 @@ ReadStatus TraceReplay::Read(std::int64_t now_ns, JointStateFrame& frame) {
   for (std::size_t i = 0; i < sample.joints.size(); ++i) frame.joints[i] = sample.joints[i];
   frame.sample_time_ns = origin_ns_ + (sample.sample_time_ns - t0);
   frame.arrival_time_ns = now_ns;
-  ++counters.ok_reads;
   return ReadStatus::kOk;
 }
-
-void TraceReplay::Deactivate() { set_state(LifecycleState::kInactive); }
-void TraceReplay::Close() { set_state(LifecycleState::kUnconfigured); }
 
 }  // namespace tb::devices

@@ -33,15 +33,16 @@ class TraceReplay final : public LeaderDevice {
   explicit TraceReplay(JointTrace trace, TraceReplayConfig config = {});
 
   const std::string& device_id() const override { return device_id_; }
-  /// Loads the file (if any). @throws std::exception naming the file if it cannot be read or holds no samples.
-  void Open() override;
-  void Activate() override;
-  ReadStatus Read(std::int64_t now_ns, JointStateFrame& frame) override;
-  void Deactivate() override;
-  void Close() override;
 
   const JointTrace& trace() const { return trace_; }
   std::int64_t skipped_samples() const { return skipped_; }
+
+ protected:
+  /// Loads the file (if any). @throws std::exception naming the file if it cannot be read or holds no samples.
+  void OnOpen() override;
+  /// Restarts the replay from its first sample.
+  void OnActivate() override;
+  ReadStatus OnRead(std::int64_t now_ns, JointStateFrame& frame) override;
 
  private:
   std::int64_t Clock(std::int64_t now_ns) const;

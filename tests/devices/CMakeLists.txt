@@ -5,7 +5,8 @@ tb_add_test(feetech_tests
     feetech_protocol_test.cc
     serial_so101_test.cc
     calibrate_test.cc
-  LIBS tb::feetech
+    leader_lifecycle_test.cc
+  LIBS tb::feetech tb::replay
   LABELS devices)
 
 # The CLI end to end: `teleopbench emulate so101` in the background, `teleopbench calibrate` against it, SIGTERM.

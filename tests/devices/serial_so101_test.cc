@@ -169,7 +169,9 @@ TEST(So101LeaderTest, ReadRateIsLimitedAndCheckedAgainstTheBus) {
   EXPECT_EQ(leader.Read(t0, frame), ReadStatus::kOk);
   EXPECT_EQ(leader.Read(t0 + 5'000'000, frame), ReadStatus::kNoData);  // 5 ms later: not yet
   EXPECT_EQ(leader.Read(t0 + 10'000'000, frame), ReadStatus::kOk);
-  EXPECT_EQ(leader.counters().reads, 2);
+  // Three reads, of which the early one found no data: LeaderDevice counts every Read of an active device.
+  EXPECT_EQ(leader.counters().reads, 3);
+  EXPECT_EQ(leader.counters().failed_reads, 1);
 }
 
 TEST(So101LeaderTest, OpenWithNoServoNamesThePort) {
