@@ -41,8 +41,7 @@ struct ProfileLeaderConfig {
   /// Per arm joint (every joint but the last): the pose the profile swings about, rad. Empty: all 0. The gripper
   /// (the last joint) has no centre.
   std::vector<double> center;
-  std::vector<std::string> joint_names = {"shoulder_pan", "shoulder_lift", "elbow_flex",
-                                          "wrist_flex",   "wrist_roll",    "gripper"};
+  std::vector<std::string> joint_names = So101JointNames();
   std::string device_id = "so101_leader";
 };
 

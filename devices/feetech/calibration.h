@@ -15,13 +15,13 @@
 #include <string_view>
 #include <vector>
 
+#include "retarget/core/joint_state.h"
+
 namespace tb::feetech {
 
 class FeetechBus;
 
-/// The six SO-101 joint names, in servo-id order (ids 1..6 by default).
-inline constexpr std::array<std::string_view, 6> kSo101JointNames = {"shoulder_pan", "shoulder_lift", "elbow_flex",
-                                                                      "wrist_flex",   "wrist_roll",    "gripper"};
+using tb::kSo101JointNames;  // retarget/core/joint_state.h
 
 struct MotorCalibration {
   std::string name;

@@ -27,8 +27,6 @@
 namespace tb::feetech {
 namespace {
 
-constexpr std::array<const char*, kSo101Joints> kTraceColumns = {"shoulder_pan", "shoulder_lift", "elbow_flex",
-                                                                  "wrist_flex",   "wrist_roll",    "gripper"};
 constexpr double kSyntheticRateHz = 90.0;
 // Replies to an id nobody asked for: the real id moved by this much.
 constexpr std::uint8_t kWrongIdShift = 16;
@@ -56,64 +54,8 @@ std::int64_t WireNs(std::size_t bytes, int baud_rate) {
   return static_cast<std::int64_t>(bytes) * 10 * 1'000'000'000 / baud_rate;
 }
 
-std::vector<std::string_view> SplitCsv(std::string_view line) {
-  std::vector<std::string_view> cells;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  for (auto& cell : cells) {
-    while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.remove_suffix(1);
-    while (!cell.empty() && cell.front() == ' ') cell.remove_prefix(1);
-  }
-  return cells;
-}
 
 }  // namespace
-
-JointTrace LoadJointTraceCsv(const std::string& path) {
-  std::ifstream in(path);
-  TB_THROW_UNLESS(in.good(), "LoadJointTraceCsv(): cannot open '", path, "': ", std::strerror(errno));
-  std::string line;
-  TB_THROW_UNLESS(static_cast<bool>(std::getline(in, line)), "LoadJointTraceCsv(): '", path, "' is empty");
-  const std::vector<std::string_view> header = SplitCsv(line);
-  auto column = [&](std::string_view name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    TB_THROW_UNLESS(it != header.end(), "LoadJointTraceCsv(): '", path, "' has no column '", name,
-                    "'; columns: ", FormatNameList(header));
-    return static_cast<std::size_t>(it - header.begin());
-  };
-  const std::size_t time_column = column("t_s");
-  std::array<std::size_t, kSo101Joints> joint_columns{};
-  for (std::size_t i = 0; i < kSo101Joints; ++i) joint_columns[i] = column(kTraceColumns[i]);
-  JointTrace trace;
-  int line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string_view> cells = SplitCsv(line);
-    auto value = [&](std::size_t c) {
-      TB_THROW_UNLESS(c < cells.size(), "LoadJointTraceCsv(): '", path, "' line ", line_number, ": expected ",
-                      header.size(), " columns, got ", cells.size());
-      const std::string cell(cells[c]);
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      TB_THROW_UNLESS(!cell.empty() && end == cell.c_str() + cell.size() && std::isfinite(v),
-                      "LoadJointTraceCsv(): '", path, "' line ", line_number, ": '", cell,
-                      "' is not a finite number (column ", std::string(header[c]), ")");
-      return v;
-    };
-    trace.time_s.push_back(value(time_column));
-    std::array<double, kSo101Joints> row{};
-    for (std::size_t i = 0; i < kSo101Joints; ++i) row[i] = value(joint_columns[i]);
-    trace.rows.push_back(row);
-  }
-  TB_THROW_UNLESS(!trace.rows.empty(), "LoadJointTraceCsv(): '", path, "' has no rows");
-  return trace;
-}
 
 std::array<double, kSo101Joints> SyntheticLeaderJoints(std::int64_t frame) {
   static const devices::ProfileLeaderConfig kUpstream{.profile = devices::LeaderProfile::kUpstream,
@@ -139,6 +81,27 @@ EmulatedBus::EmulatedBus(EmulatedBusConfig config) : config_(std::move(config)),
   TB_THROW_UNLESS(config_.baud_rate > 0, "EmulatedBus(): baud rate ", config_.baud_rate, " is not positive");
   TB_THROW_UNLESS(config_.return_delay_us >= 0 && config_.return_delay_us <= 2 * 255, "EmulatedBus(): return delay ",
                   config_.return_delay_us, " us is outside [0, 510]");
+  const std::vector<JointStateFrame>& frames = config_.trace.frames;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    std::array<double, kSo101Joints> row{};
+    std::vector<std::string> missing;
+    for (std::size_t i = 0; i < kSo101Joints; ++i) {
+      const JointSample* sample = frames[k].Find(kSo101JointNames[i]);
+      if (sample == nullptr) {
+        missing.emplace_back(kSo101JointNames[i]);
+      } else {
+        row[i] = sample->position;
+      }
+    }
+    if (!missing.empty()) {
+      std::vector<std::string> present;
+      for (const JointSample& sample : frames[k].joints) present.push_back(sample.name);
+      TB_THROW("EmulatedBus(): trace frame ", k, " has no joint ", FormatNameList(missing), "; it has ",
+               FormatNameList(present), "; the emulator needs every SO-101 joint");
+    }
+    trace_time_s_.push_back(static_cast<double>(frames[k].sample_time_ns - frames.front().sample_time_ns) * 1e-9);
+    trace_rows_.push_back(row);
+  }
   for (std::size_t i = 0; i < kSo101Joints; ++i) {
     Servo& servo = servos_[i];
     servo.id = config_.ids[i];
@@ -379,21 +342,20 @@ EmulatedBus::Servo* EmulatedBus::FindServo(std::uint8_t id) {
 }
 
 std::array<double, kSo101Joints> EmulatedBus::CurrentJoints() {
-  if (config_.trace.rows.empty()) {
+  if (trace_rows_.empty()) {
     const std::int64_t frame = config_.step_per_sync_read
                                    ? step_
                                    : static_cast<std::int64_t>(static_cast<double>(NowNs() - start_ns_) * 1e-9 *
                                                                kSyntheticRateHz);
     return SyntheticLeaderJoints(frame);
   }
-  const JointTrace& trace = config_.trace;
-  if (config_.step_per_sync_read) return trace.rows[static_cast<std::size_t>(step_) % trace.rows.size()];
-  const double duration = trace.time_s.back() - trace.time_s.front();
+  if (config_.step_per_sync_read) return trace_rows_[static_cast<std::size_t>(step_) % trace_rows_.size()];
+  const double duration = trace_time_s_.back();
   double t = static_cast<double>(NowNs() - start_ns_) * 1e-9;
-  t = duration > 0.0 ? std::fmod(t, duration) + trace.time_s.front() : trace.time_s.front();
-  const auto it = std::upper_bound(trace.time_s.begin(), trace.time_s.end(), t);
-  const std::size_t row = it == trace.time_s.begin() ? 0 : static_cast<std::size_t>(it - trace.time_s.begin()) - 1;
-  return trace.rows[row];
+  t = duration > 0.0 ? std::fmod(t, duration) : 0.0;
+  const auto it = std::upper_bound(trace_time_s_.begin(), trace_time_s_.end(), t);
+  const std::size_t row = it == trace_time_s_.begin() ? 0 : static_cast<std::size_t>(it - trace_time_s_.begin()) - 1;
+  return trace_rows_[row];
 }
 
 void EmulatedBus::RefreshPresentPositions() {

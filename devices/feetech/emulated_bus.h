@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "devices/feetech/protocol.h"
+#include "retarget/core/joint_state.h"
 
 namespace tb::feetech {
 
@@ -34,17 +35,6 @@ inline constexpr int kEmulatedGripperMinTicks = 2000;
 inline constexpr int kEmulatedGripperMaxTicks = 3000;
 inline constexpr std::size_t kSo101Joints = 6;
 inline constexpr std::size_t kGripperIndex = 5;
-
-/// A joint trace: rows of six joint values (five arm joints in radians, the gripper in LeRobot percent).
-struct JointTrace {
-  std::vector<double> time_s;
-  std::vector<std::array<double, kSo101Joints>> rows;
-};
-
-/// Loads a trace CSV with the header `t_s,shoulder_pan,shoulder_lift,elbow_flex,wrist_flex,wrist_roll,gripper`
-/// (columns found by name, in any order). @throws std::exception naming the file and line on a missing column or a
-/// malformed or non-finite value.
-JointTrace LoadJointTraceCsv(const std::string& path);
 
 /// IsaacTeleop's synthetic leader at frame `frame` (90 Hz): arm joint i = 0.6 sin(2 pi frame / 90 + 0.5 i) rad,
 /// gripper = 0.5 (1 + sin(2 pi frame / 90)) in [0, 1], returned here as percent (0..100).
@@ -70,7 +60,9 @@ struct EmulatedBusConfig {
   bool model_wire_time = true;     ///< pace replies like the wire; false: answer as fast as possible
   int return_delay_us = 0;         ///< initial Return_Delay_Time of every servo (rounded down to 2 us units)
   std::array<std::uint8_t, kSo101Joints> ids = {1, 2, 3, 4, 5, 6};
-  JointTrace trace;                ///< empty: the synthetic leader
+  /// The joints the servos report, by name (every SO-101 joint: the five arm joints in radians, the gripper in
+  /// LeRobot percent, as devices::LoadCsvTrace reads the recordings/ CSVs); no frames: the synthetic leader.
+  JointTrace trace;
   /// false: the trace advances with wall time since Start (looping). true: the k-th SYNC READ of every servo's
   /// Present_Position (k from 0) sees row k (or synthetic frame k), so a test knows which row each read saw;
   /// retries of fewer servos see the row of the read they repeat.
@@ -93,7 +85,8 @@ struct EmulatorCounters {
 
 class EmulatedBus {
  public:
-  /// @throws std::exception if the config is invalid (empty link path, bad baud rate).
+  /// @throws std::exception if the config is invalid (empty link path, bad baud rate, a trace frame without one of
+  ///         the SO-101 joints: the message names the frame, the missing joints and the ones it has).
   explicit EmulatedBus(EmulatedBusConfig config);
   ~EmulatedBus();
   EmulatedBus(const EmulatedBus&) = delete;
@@ -158,6 +151,9 @@ class EmulatedBus {
   std::thread thread_;
   std::int64_t start_ns_ = 0;
   std::int64_t step_ = 0;  // the trace row or synthetic frame (step_per_sync_read)
+  // The trace in servo order, resolved by joint name once.
+  std::vector<double> trace_time_s_;
+  std::vector<std::array<double, kSo101Joints>> trace_rows_;
   bool stepped_ = false;
   std::array<std::uint8_t, 1024> rx_{};
   std::size_t rx_size_ = 0;

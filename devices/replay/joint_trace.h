@@ -12,9 +12,7 @@
 
 namespace tb::devices {
 
-struct JointTrace {
-  std::vector<JointStateFrame> frames;  ///< sample times strictly increase
-};
+using tb::JointTrace;
 
 struct McapTraceOptions {
   /// The topic to read. Empty: the only `*/joint_state` topic of the file, else the only `*/joint_state_tracked`

@@ -4,6 +4,7 @@
 // JointStateSource. It mirrors Isaac Teleop's core.JointStateOutput schema (retargeting-behaviour.md §2.1):
 // joints are keyed by name, so their order on the wire does not matter.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -39,6 +40,22 @@ struct JointStateFrame {
     }
     return nullptr;
   }
+};
+
+/// The six SO-101 joints, in servo-id order (ids 1..6): the names LeRobot's calibration files and Isaac Teleop's
+/// SO-101 plugin use, and the order of teleopbench's CSV traces.
+inline constexpr std::array<std::string_view, 6> kSo101JointNames = {"shoulder_pan", "shoulder_lift", "elbow_flex",
+                                                                      "wrist_flex",   "wrist_roll",    "gripper"};
+
+/// kSo101JointNames as strings.
+inline const std::vector<std::string>& So101JointNames() {
+  static const std::vector<std::string> names(kSo101JointNames.begin(), kSo101JointNames.end());
+  return names;
+}
+
+/// A joint trace: timestamped joint-state frames, as recorded (loaders and writers: devices/replay/joint_trace.h).
+struct JointTrace {
+  std::vector<JointStateFrame> frames;  ///< sample times strictly increase
 };
 
 }  // namespace tb

@@ -6,12 +6,6 @@
 
 namespace tb::retarget {
 
-const std::vector<std::string>& So101JointNames() {
-  static const std::vector<std::string> kNames = {"shoulder_pan", "shoulder_lift", "elbow_flex",
-                                                  "wrist_flex",   "wrist_roll",    "gripper"};
-  return kNames;
-}
-
 Graph BuildSo101JointPipeline() {
   const std::vector<std::string>& joints = So101JointNames();
   GraphBuilder builder;

@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "retarget/core/joint_state.h"
 #include "retarget/graph/graph.h"
 
 namespace tb::retarget {
 
-/// shoulder_pan, shoulder_lift, elbow_flex, wrist_flex, wrist_roll, gripper.
-const std::vector<std::string>& So101JointNames();
+using tb::So101JointNames;  // the joint names: retarget/core/joint_state.h
 
 /// Leaf input: node "leader", input "deviceio_joint_state". Output: "action", six float32 joint targets.
 Graph BuildSo101JointPipeline();

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <string_view>
 
+#include "devices/replay/csv_trace.h"
 #include "devices/feetech/bus.h"
 #include "devices/feetech/calibration.h"
 #include "devices/feetech/emulated_bus.h"
@@ -75,7 +76,8 @@ void RunEmulate(const EmulateOptions& options) {
   config.baud_rate = options.baud_rate;
   config.return_delay_us = options.return_delay_us;
   config.model_wire_time = !options.no_wire_time;
-  if (!options.trace.empty()) config.trace = feetech::LoadJointTraceCsv(options.trace);
+  // The CSV's gripper column stays in LeRobot percent, the unit the emulated gripper servo is mapped from.
+  if (!options.trace.empty()) config.trace = devices::LoadCsvTrace(options.trace);
   config.faults = {.seed = options.seed,
                    .drop_probability = options.drop,
                    .truncate_probability = options.truncate,

@@ -14,6 +14,7 @@
 #include "devices/feetech/emulated_bus.h"
 #include "devices/feetech/serial_port.h"
 #include "devices/feetech/so101_leader.h"
+#include "devices/replay/csv_trace.h"
 #include "retarget/core/error.h"
 #include "tests/devices/emulator_fixture.h"
 
@@ -85,7 +86,7 @@ TEST(SerialPortTest, PermissionDeniedHintsAtDialout) {
 TEST(So101LeaderTest, PositionsMatchTheTraceWithinOneTick) {
   ScratchDir dir;
   EmulatedBusConfig bus_config;
-  bus_config.trace = LoadJointTraceCsv(TracePath());
+  bus_config.trace = devices::LoadCsvTrace(TracePath());
   bus_config.step_per_sync_read = true;  // read k sees trace row k
   auto emulator = StartEmulator(dir, bus_config);
   EXPECT_EQ(emulator->torque_enable(1), 1);
@@ -103,14 +104,15 @@ TEST(So101LeaderTest, PositionsMatchTheTraceWithinOneTick) {
     EXPECT_EQ(frame.device_id, "so101_leader");
     EXPECT_EQ(frame.sample_time_ns, now);
     ASSERT_EQ(frame.joints.size(), 6u);
-    const auto& row = bus_config.trace.rows[static_cast<std::size_t>(k)];
+    const JointStateFrame& row = bus_config.trace.frames[static_cast<std::size_t>(k)];
     for (std::size_t i = 0; i < 5; ++i) {
       EXPECT_EQ(frame.joints[i].name, kSo101JointNames[i]);
       EXPECT_TRUE(frame.joints[i].valid);
-      EXPECT_NEAR(frame.joints[i].position, row[i], kTickRad) << frame.joints[i].name << " read " << k;
+      EXPECT_NEAR(frame.joints[i].position, row.Find(kSo101JointNames[i])->position, kTickRad)
+          << frame.joints[i].name << " read " << k;
     }
     // No calibration: the gripper is radians about tick 2048, like IsaacTeleop's hardware mode.
-    const double gripper = (EmulatedActualTicks(kGripperIndex, row[kGripperIndex]) - 2048) * kTickRad;
+    const double gripper = (EmulatedActualTicks(kGripperIndex, row.Find("gripper")->position) - 2048) * kTickRad;
     EXPECT_NEAR(frame.joints[kGripperIndex].position, gripper, 1e-12);
   }
   EXPECT_EQ(leader.counters().reads, kReads);
@@ -118,6 +120,20 @@ TEST(So101LeaderTest, PositionsMatchTheTraceWithinOneTick) {
   EXPECT_EQ(leader.counters().timeouts, 0);
   leader.Deactivate();
   leader.Close();
+}
+
+// The emulator takes the same trace type every reader produces and resolves the servos' joints by name once.
+TEST(EmulatedBusTest, TraceWithoutAnSo101JointIsRefusedNamingIt) {
+  EmulatedBusConfig config;
+  config.link_path = "/tmp/unused_link";
+  devices::JointTrace trace = devices::LoadCsvTrace(TracePath());
+  for (JointStateFrame& frame : trace.frames) {
+    std::erase_if(frame.joints, [](const JointSample& joint) { return joint.name == "wrist_roll"; });
+  }
+  config.trace = trace;
+  EXPECT_THAT([&] { EmulatedBus bus(config); },
+              ThrowsMessage<tb::Error>(AllOf(HasSubstr("trace frame 0 has no joint [wrist_roll]"),
+                                             HasSubstr("the emulator needs every SO-101 joint"))));
 }
 
 TEST(So101LeaderTest, CalibrationClampsSignsAndNormalisesTheGripper) {
