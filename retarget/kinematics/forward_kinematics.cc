@@ -101,10 +101,8 @@ Pose LinkPose(const Model& model, const Data& data, LinkIndex link) {
   Eigen::Quaterniond q_WB(X_WB.linear());
   q_WB.normalize();
   if (q_WB.w() < 0.0) q_WB.coeffs() = -q_WB.coeffs();
-  Pose pose;
-  pose.head<3>() = X_WB.translation();
-  pose.tail<4>() = q_WB.coeffs();  // Eigen stores (x, y, z, w): already scalar last
-  return pose;
+  const Eigen::Vector3d& p = X_WB.translation();
+  return Pose{p.x(), p.y(), p.z(), q_WB.x(), q_WB.y(), q_WB.z(), q_WB.w()};
 }
 
 void LinkJacobian(const Model& model, const Data& data, LinkIndex link, Eigen::Ref<Eigen::MatrixXd> J_WB) {

@@ -17,12 +17,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "retarget/core/pose.h"
 #include "retarget/kinematics/model.h"
 
 namespace tb::kin {
 
-/// A pose as [x, y, z, qx, qy, qz, qw] (metres; unit quaternion, scalar last, qw >= 0).
-using Pose = Eigen::Matrix<double, 7, 1>;
+using tb::Pose;  // [x, y, z, qx, qy, qz, qw]: retarget/core/pose.h
 
 /// A 6 x nq geometric Jacobian.
 using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;

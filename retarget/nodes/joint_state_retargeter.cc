@@ -228,7 +228,7 @@ void JointStateRetargeter::ComputeEePose(const NodeInputs& inputs, NodeOutputs& 
   for (const FkFeed& feed : fk_feeds_) q_[static_cast<Eigen::Index>(feed.q_index)] = joints.float_at(feed.device_index);
   kin::ForwardKinematics(*model_, *data_, q_);
   const kin::Pose X_WE = kin::LinkPose(*model_, *data_, ee_link_);
-  Eigen::Vector3d p_WE = X_WE.head<3>();
+  Eigen::Vector3d p_WE(X_WE[0], X_WE[1], X_WE[2]);
 
   if (clutch_) {
     if (!latched_) {

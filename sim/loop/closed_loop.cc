@@ -453,7 +453,7 @@ scoring::RunScores ClosedLoop::ComputeScores() {
   auto site_at = [&](const std::vector<double>& series, std::size_t k) {
     return site_->SitePose(std::span<const double>(series).subspan(k * chain, chain));
   };
-  std::vector<scoring::Pose> target(ticks), achieved(ticks), unclamped;
+  std::vector<Pose> target(ticks), achieved(ticks), unclamped;
   for (std::size_t k = 0; k < ticks; ++k) {
     achieved[k] = site_at(chain_follower_, k);
     if (!task_action_) {

@@ -208,8 +208,8 @@ class ClosedLoop {
   std::vector<double> chain_command_;
   std::vector<double> chain_follower_;
   std::vector<double> chain_leader_;
-  std::vector<std::array<double, 7>> task_target_;  // task mode: the commanded site pose X_FT per tick
-  std::array<double, 7> current_task_target_{};     // task mode: the last command's X_FT
+  std::vector<Pose> task_target_;  // task mode: the commanded site pose X_FT per tick
+  Pose current_task_target_{};     // task mode: the last command's X_FT
   std::int64_t first_task_target_tick_ = -1;        // task mode: the tick of the first command; -1: none yet
   std::vector<double> ik_position_residual_;     // per tick, sized for the whole run
   std::vector<double> ik_orientation_residual_;

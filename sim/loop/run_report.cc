@@ -148,7 +148,7 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
     out << ",command_" << joint << ",follower_" << joint;
   }
   out << ",ee_position_error_mm,ee_orientation_error_deg";
-  std::span<const scoring::Pose> unclamped = recorder.ee_unclamped_target();
+  std::span<const Pose> unclamped = recorder.ee_unclamped_target();
   if (!unclamped.empty()) out << ",ee_unclamped_position_error_mm";
   const bool task = loop.config().action_mode == ActionMode::kTask;
   if (task) out << ",ik_residual_mm,ik_residual_deg";
@@ -157,8 +157,8 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
   const auto follower = recorder.follower();
   const auto leader = recorder.leader();
   std::span<const std::int64_t> t_ns = recorder.time_ns();
-  std::span<const scoring::Pose> target = recorder.ee_target();
-  std::span<const scoring::Pose> achieved = recorder.ee_achieved();
+  std::span<const Pose> target = recorder.ee_target();
+  std::span<const Pose> achieved = recorder.ee_achieved();
   for (std::size_t k = 0; k < recorder.num_ticks(); ++k) {
     const auto row = static_cast<Eigen::Index>(k);
     out << static_cast<double>(t_ns[k]) * 1e-9;

@@ -134,7 +134,7 @@ void DifferentialIk::Kinematics(std::span<const double> q) {
   mj_comPos(model_, d);  // mj_jacSite reads cdof and subtree_com
 }
 
-PoseXyzw DifferentialIk::SitePose(std::span<const double> q) {
+Pose DifferentialIk::SitePose(std::span<const double> q) {
   TB_THROW_UNLESS(q.size() == num_joints(), "sim::DifferentialIk::SitePose(): q size: expected ", num_joints(),
                   ", got ", q.size());
   Kinematics(q);
@@ -148,7 +148,7 @@ PoseXyzw DifferentialIk::SitePose(std::span<const double> q) {
   return {p[0], p[1], p[2], quat[1], quat[2], quat[3], quat[0]};
 }
 
-IkResult DifferentialIk::Solve(const PoseXyzw& X_WT, std::span<double> q) {
+IkResult DifferentialIk::Solve(const Pose& X_WT, std::span<double> q) {
   TB_THROW_UNLESS(q.size() == num_joints(), "sim::DifferentialIk::Solve(): q size: expected ", num_joints(),
                   ", got ", q.size());
   IkResult result;

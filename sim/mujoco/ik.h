@@ -7,8 +7,8 @@
 // site's orientation to the target's, world frame), the weighted Jacobian Jw = W J (W = diag(wp I3, wr I3)), and
 // the step dq = Jwᵀ (Jw Jwᵀ + λ² I6)⁻¹ W e, limited to max_step_rad per joint, then clamps q to the joint limits.
 //
-// Poses are [x, y, z, qx, qy, qz, qw] (metres; unit quaternion, scalar last), the layout of the ee_pose action and
-// of tb::kin::Pose.
+// Poses are tb::Pose, [x, y, z, qx, qy, qz, qw] (metres; unit quaternion, scalar last), the layout of the ee_pose
+// action.
 
 #include <array>
 #include <cstddef>
@@ -18,12 +18,12 @@
 #include <string>
 #include <vector>
 
+#include "retarget/core/pose.h"
 #include "sim/mujoco/model.h"
 
 namespace tb::sim {
 
 /// [x, y, z, qx, qy, qz, qw]: metres, unit quaternion with the scalar last.
-using PoseXyzw = std::array<double, 7>;
 
 struct IkConfig {
   /// The end-effector site.
@@ -87,10 +87,10 @@ class DifferentialIk {
 
   /// Solves for the site to reach X_WT, starting from and writing to q (num_joints() x 1). Does not allocate.
   /// @throws std::exception if q.size() != num_joints().
-  IkResult Solve(const PoseXyzw& X_WT, std::span<double> q);
+  IkResult Solve(const Pose& X_WT, std::span<double> q);
 
   /// The site pose X_WS at joint positions q (others from the background), for tests and reports.
-  PoseXyzw SitePose(std::span<const double> q);
+  Pose SitePose(std::span<const double> q);
 
  private:
   struct Workspace;

@@ -25,7 +25,7 @@ TaskAction::TaskAction(const Model& model, TaskActionConfig config)
     : model_id_(model.id()), config_(std::move(config)), ik_(model, config_.ik) {
   TB_THROW_UNLESS(config_.workspace_scale > 0 && std::isfinite(config_.workspace_scale),
                   "sim::TaskAction: workspace_scale must be > 0, got ", config_.workspace_scale);
-  const PoseXyzw& X_FL = config_.X_FL;
+  const Pose& X_FL = config_.X_FL;
   for (const double value : X_FL) TB_THROW_UNLESS(std::isfinite(value), "sim::TaskAction: X_FL must be finite");
   quat_FL_ = NormalizedWxyz(X_FL[3], X_FL[4], X_FL[5], X_FL[6]);
   TB_THROW_UNLESS(quat_FL_[0] != 0 || quat_FL_[1] != 0 || quat_FL_[2] != 0 || quat_FL_[3] != 0,
@@ -68,7 +68,7 @@ void TaskAction::Seed(const Data& data) {
   }
 }
 
-PoseXyzw TaskAction::MapLeaderPose(std::span<const double> X_LE) const {
+Pose TaskAction::MapLeaderPose(std::span<const double> X_LE) const {
   TB_THROW_UNLESS(X_LE.size() >= 7, "sim::TaskAction::MapLeaderPose(): expected 7 entries, got ", X_LE.size());
   const double s = config_.workspace_scale;
   const mjtNum p_LE[3] = {s * X_LE[0], s * X_LE[1], s * X_LE[2]};
@@ -81,7 +81,7 @@ PoseXyzw TaskAction::MapLeaderPose(std::span<const double> X_LE) const {
   if (quat_FT[0] < 0) {
     for (mjtNum& c : quat_FT) c = -c;
   }
-  const PoseXyzw& X_FL = config_.X_FL;
+  const Pose& X_FL = config_.X_FL;
   return {X_FL[0] + p_FE[0], X_FL[1] + p_FE[1], X_FL[2] + p_FE[2], quat_FT[1], quat_FT[2], quat_FT[3], quat_FT[0]};
 }
 

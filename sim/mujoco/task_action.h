@@ -39,7 +39,7 @@ struct TaskActionConfig {
   /// Panda fingers).
   bool gripper_open_at_upper{true};
   /// X_FL: pose of the leader base L in the follower base F, [x, y, z, qx, qy, qz, qw] (m; scalar last).
-  PoseXyzw X_FL{0, 0, 0, 0, 0, 0, 1};
+  Pose X_FL{0, 0, 0, 0, 0, 0, 1};
   /// Workspace scale s applied to leader positions before X_FL (dimensionless, > 0).
   double workspace_scale{1.0};
   /// R_EE': the follower site's orientation in the leader end-effector frame, [qx, qy, qz, qw].
@@ -50,7 +50,7 @@ struct TaskActionConfig {
 struct TaskActionResult {
   IkResult ik;                 ///< the IK residual: position (m) and orientation (rad), and the status
   ActionApplyResult apply;     ///< clamping of the joint targets written to ctrl
-  PoseXyzw X_FT{};             ///< the commanded site pose in the follower frame (after X_FL and scale)
+  Pose X_FT{};             ///< the commanded site pose in the follower frame (after X_FL and scale)
   double gripper_ctrl = 0.0;   ///< the gripper actuator target written (rad or m); NaN if none
 };
 
@@ -78,7 +78,7 @@ class TaskAction {
   TaskActionResult Apply(std::span<const double> action, Data& data);
 
   /// X_FT for a leader end-effector pose X_LE (the first 7 action entries).
-  PoseXyzw MapLeaderPose(std::span<const double> X_LE) const;
+  Pose MapLeaderPose(std::span<const double> X_LE) const;
   /// The gripper actuator target for a gripper command, clamped to the ctrlrange. @pre a gripper is configured.
   double MapGripper(double command) const;
 

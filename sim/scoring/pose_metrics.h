@@ -1,18 +1,15 @@
 #pragma once
 
-// End-effector pose errors between a target and an achieved pose series (so101-model-and-metrics.md §5).
-// A pose is [x, y, z, qx, qy, qz, qw]: position in m, orientation as a quaternion (any norm > 0; it is normalised,
-// and q and -q are the same rotation).
+// End-effector pose errors between a target and an achieved pose series: the distance between the positions and
+// the geodesic angle between the orientations. A pose is tb::Pose, [x, y, z, qx, qy, qz, qw]; its quaternion may
+// have any norm > 0 (it is normalised), and q and -q are the same rotation.
 
-#include <array>
 #include <span>
 
+#include "retarget/core/pose.h"
 #include "sim/scoring/error_stats.h"
 
 namespace tb::scoring {
-
-/// [x, y, z, qx, qy, qz, qw]: position, m; unit quaternion, scalar last (the ee_pose layout of the retargeter).
-using Pose = std::array<double, 7>;
 
 /// The distance between the positions of two poses, mm.
 double PositionErrorMm(const Pose& target, const Pose& achieved);

@@ -76,6 +76,11 @@ Eigen::Matrix3d Ry(double angle) { return Eigen::AngleAxisd(angle, Eigen::Vector
 
 double MaxAbsDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
+// A pose as an Eigen vector, to compare it like the rest.
+Eigen::Map<const Eigen::Matrix<double, 7, 1>> AsVector(const Pose& pose) {
+  return Eigen::Map<const Eigen::Matrix<double, 7, 1>>(pose.data());
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // Loading
 
@@ -235,19 +240,18 @@ TEST(ForwardKinematicsTest, Mini2DofMatchesUpstreamTestValues) {
   const Model model = Model::FromUrdfFile(DataFile("mini_2dof.urdf"));
   Data data(model);
   const LinkIndex tool = model.FindLink("tool");
-  Pose expected;
-
   ForwardKinematics(model, data, Eigen::Vector2d(0.0, 0.0));  // test_fk_unit_quaternion_and_shape
-  expected << 0.2, 0.0, 0.1, 0.0, 0.0, 0.0, 1.0;
-  EXPECT_LT(MaxAbsDiff(LinkPose(model, data, tool), expected), kReferenceTol);
+  EXPECT_LT(MaxAbsDiff(AsVector(LinkPose(model, data, tool)), AsVector({0.2, 0.0, 0.1, 0.0, 0.0, 0.0, 1.0})),
+            kReferenceTol);
 
   ForwardKinematics(model, data, Eigen::Vector2d(std::numbers::pi / 2, 0.0));  // test_fk_moves_with_joints
-  expected << 0.0, 0.2, 0.1, 0.0, 0.0, 0.707107, 0.707107;
-  EXPECT_LT(MaxAbsDiff(LinkPose(model, data, tool), expected), kReferenceTol);
+  EXPECT_LT(MaxAbsDiff(AsVector(LinkPose(model, data, tool)), AsVector({0.0, 0.2, 0.1, 0.0, 0.0, 0.707107, 0.707107})),
+            kReferenceTol);
 
   ForwardKinematics(model, data, Eigen::Vector2d(0.2, -0.3));  // test_ee_pipeline_action_width
-  expected << 0.196013, 0.039734, 0.1, 0.014919, -0.148692, 0.098712, 0.983831;
-  EXPECT_LT(MaxAbsDiff(LinkPose(model, data, tool), expected), kReferenceTol);
+  EXPECT_LT(MaxAbsDiff(AsVector(LinkPose(model, data, tool)),
+                       AsVector({0.196013, 0.039734, 0.1, 0.014919, -0.148692, 0.098712, 0.983831})),
+            kReferenceTol);
 }
 
 struct ReferenceRow {
@@ -276,9 +280,9 @@ void ExpectSo101ReferenceTable(const std::string& path) {
     q << row.shoulder_pan, row.shoulder_lift, row.elbow_flex, row.wrist_flex, row.wrist_roll, 0.0;
     SCOPED_TRACE(::testing::Message() << "q = " << q.transpose());
     ForwardKinematics(model, data, q);
-    Pose expected;
-    expected << row.x, row.y, row.z, row.qx, row.qy, row.qz, row.qw;  // our layout: scalar last
-    EXPECT_LT(MaxAbsDiff(LinkPose(model, data, frame), expected), kReferenceTol) << LinkPose(model, data, frame);
+    const Pose expected = {row.x, row.y, row.z, row.qx, row.qy, row.qz, row.qw};  // our layout: scalar last
+    const Pose actual = LinkPose(model, data, frame);
+    EXPECT_LT(MaxAbsDiff(AsVector(actual), AsVector(expected)), kReferenceTol) << AsVector(actual).transpose();
   }
 }
 
@@ -309,8 +313,8 @@ TEST(ForwardKinematicsTest, PoseIsTheTransformAsScalarLastUnitQuaternion) {
     for (std::size_t i = 0; i < model.num_links(); ++i) {
       const Eigen::Isometry3d& X_WB = LinkTransform(model, data, LinkIndex{i});
       const Pose pose = LinkPose(model, data, LinkIndex{i});
-      EXPECT_LT(MaxAbsDiff(pose.head<3>(), X_WB.translation()), kFkTolM);
-      EXPECT_NEAR(pose.tail<4>().norm(), 1.0, 1e-12);
+      EXPECT_LT(MaxAbsDiff(AsVector(pose).head<3>(), X_WB.translation()), kFkTolM);
+      EXPECT_NEAR(AsVector(pose).tail<4>().norm(), 1.0, 1e-12);
       EXPECT_GE(pose[6], 0.0);
       const Eigen::Quaterniond q_WB(pose[6], pose[3], pose[4], pose[5]);
       EXPECT_LT(MaxAbsDiff(q_WB.toRotationMatrix(), X_WB.linear()), kFkTolRot);

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "retarget/core/error.h"
+#include "retarget/core/pose.h"
 #include "retarget/graph/graph.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/tensor_reorderer.h"
@@ -51,7 +52,7 @@ class EeGraph {
         {{"ee_pose", handle.Output("ee_pose")}, {"gripper", handle.Output("gripper_command")}})));
   }
   /// One frame: `joints` empty means absent; `robot_ee` (a translation) is fed when given.
-  std::array<double, 7> Run(const std::vector<double>& joints, ComputeContext context = Context(),
+  Pose Run(const std::vector<double>& joints, ComputeContext context = Context(),
                             const std::vector<double>& robot_ee = {}) {
     if (!joints.empty()) {
       GroupBuffer& in = graph_->leaf_input(graph_->FindLeafInput("leader", "joints"));
@@ -66,7 +67,7 @@ class EeGraph {
     }
     graph_->Compute(context);
     std::span<const float> pose = graph_->output("ee_pose").array<float>(0);
-    std::array<double, 7> out{};
+    Pose out{};
     for (std::size_t i = 0; i < 7; ++i) out[i] = pose[i];
     return out;
   }
@@ -78,7 +79,7 @@ class EeGraph {
   JointStateRetargeter* node_;
 };
 
-void ExpectPosition(const std::array<double, 7>& pose, double x, double y, double z, double tol) {
+void ExpectPosition(const Pose& pose, double x, double y, double z, double tol) {
   EXPECT_NEAR(pose[0], x, tol);
   EXPECT_NEAR(pose[1], y, tol);
   EXPECT_NEAR(pose[2], z, tol);
@@ -103,14 +104,14 @@ TEST(JointStateEePoseTest, OutputSpecIsPosePlusGripper) {
 
 TEST(JointStateEePoseTest, FkAtZeroIsAUnitQuaternionPose) {
   EeGraph graph(MiniConfig());
-  const std::array<double, 7> pose = graph.Run({0.0, 0.0, 0.0});
-  const std::array<double, 7> expected{0.2, 0, 0.1, 0, 0, 0, 1};
+  const Pose pose = graph.Run({0.0, 0.0, 0.0});
+  const Pose expected{0.2, 0, 0.1, 0, 0, 0, 1};
   for (std::size_t i = 0; i < 7; ++i) EXPECT_NEAR(pose[i], expected[i], kPoseTol) << i;
 }
 
 TEST(JointStateEePoseTest, FkMovesWithJoints) {
   EeGraph graph(MiniConfig());
-  const std::array<double, 7> pose = graph.Run({M_PI / 2, 0.0, 0.0});
+  const Pose pose = graph.Run({M_PI / 2, 0.0, 0.0});
   ExpectPosition(pose, 0.0, 0.2, 0.1, kPoseTol);
   EXPECT_NEAR(pose[5], std::sqrt(0.5), kPoseTol);
   EXPECT_NEAR(pose[6], std::sqrt(0.5), kPoseTol);
@@ -192,7 +193,7 @@ TEST(JointStateEePoseTest, ClutchAddsRobotEePosInput) {
 
 TEST(JointStateEePoseTest, EngageLatchesRobotEeHomeWithoutAJump) {
   EeGraph graph(MiniConfig(/*clutch=*/true));
-  const std::array<double, 7> pose =
+  const Pose pose =
       graph.Run({0.5, -0.3, 0.0}, Context(ExecutionState::kRunning, /*reset=*/true), {0.31, -0.12, 0.44});
   ExpectPosition(pose, 0.31, -0.12, 0.44, kUpstreamTol);
   const std::array<double, 4> quat{0.036972, -0.144792, 0.244626, 0.958033};  // absolute FK orientation
@@ -202,7 +203,7 @@ TEST(JointStateEePoseTest, EngageLatchesRobotEeHomeWithoutAJump) {
 
 TEST(JointStateEePoseTest, NotRunningDoesNotLatch) {
   EeGraph graph(MiniConfig(/*clutch=*/true));
-  const std::array<double, 7> pose = graph.Run({0.5, 0.0, 0.0}, Context(ExecutionState::kStopped));
+  const Pose pose = graph.Run({0.5, 0.0, 0.0}, Context(ExecutionState::kStopped));
   ExpectPosition(pose, 0.0, 0.0, 0.0, 1e-9);
   EXPECT_FALSE(graph.node().clutch_engaged());
 }
@@ -217,8 +218,8 @@ TEST(JointStateEePoseTest, ClutchWithoutRobotEeIsPlainFkWhileRunning) {
   EeGraph clutched(MiniConfig(/*clutch=*/true));
   EeGraph plain(MiniConfig());
   for (double j1 : {0.1, 0.4, -0.7}) {
-    const std::array<double, 7> a = clutched.Run({j1, 0.2, 0.0});
-    const std::array<double, 7> b = plain.Run({j1, 0.2, 0.0});
+    const Pose a = clutched.Run({j1, 0.2, 0.0});
+    const Pose b = plain.Run({j1, 0.2, 0.0});
     for (std::size_t i = 0; i < 7; ++i) EXPECT_NEAR(a[i], b[i], kPoseTol);
   }
 }
@@ -228,8 +229,8 @@ TEST(JointStateEePoseTest, ClutchWithoutRobotEeIsPlainFkWhileRunning) {
 TEST(JointStateEePoseTest, LeavingRunningHoldsTheLastEngagedPoseAndReLatches) {
   EeGraph graph(MiniConfig(/*clutch=*/true));
   graph.Run({0.2, -0.1, 0.0}, Context(), {0.3, 0.1, 0.5});
-  const std::array<double, 7> engaged = graph.Run({0.8, 0.3, 0.0});
-  const std::array<double, 7> paused = graph.Run({1.2, 0.3, 0.0}, Context(ExecutionState::kPaused));
+  const Pose engaged = graph.Run({0.8, 0.3, 0.0});
+  const Pose paused = graph.Run({1.2, 0.3, 0.0}, Context(ExecutionState::kPaused));
   for (std::size_t i = 0; i < 7; ++i) EXPECT_NEAR(paused[i], engaged[i], 0.0) << i;
   EXPECT_FALSE(graph.node().clutch_engaged());
   // Re-engaging at another leader pose does not jump: it latches where the output was held... (home = robot_ee).
@@ -241,8 +242,8 @@ TEST(JointStateEePoseTest, LeavingRunningHoldsTheLastEngagedPoseAndReLatches) {
 TEST(JointStateEePoseTest, DroppedFrameWhileRunningHoldsWithoutReArming) {
   EeGraph graph(MiniConfig(/*clutch=*/true));
   graph.Run({0.2, -0.1, 0.0}, Context(), {0.3, 0.1, 0.5});
-  const std::array<double, 7> before = graph.Run({0.8, 0.3, 0.0});
-  const std::array<double, 7> dropped = graph.Run({});
+  const Pose before = graph.Run({0.8, 0.3, 0.0});
+  const Pose dropped = graph.Run({});
   for (std::size_t i = 0; i < 7; ++i) EXPECT_EQ(dropped[i], before[i]);
   EXPECT_TRUE(graph.node().clutch_engaged());
 }

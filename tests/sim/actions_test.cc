@@ -78,7 +78,7 @@ TEST_F(ActionTest, LeaderPoseGoesThroughXflAndScale) {
   const TaskAction action(model, {.gripper_joint = "finger_joint1", .X_FL = {0.2, 0.0, 0.1, 0, 0, s, s},
                                   .workspace_scale = 2.0});
   const std::array<double, 7> X_LE = {0.1, 0.05, 0.2, 0, 0, 0, 1};
-  const PoseXyzw X_FT = action.MapLeaderPose(X_LE);
+  const Pose X_FT = action.MapLeaderPose(X_LE);
   // p_FT = p_FL + 2 R_z(90°) (0.1, 0.05, 0.2) = (0.2 - 0.1, 0.2, 0.1 + 0.4)
   EXPECT_NEAR(X_FT[0], 0.1, 1e-12);
   EXPECT_NEAR(X_FT[1], 0.2, 1e-12);
@@ -96,7 +96,7 @@ TEST_F(ActionTest, TaskActionTracksAnEePoseOnTheFollower) {
   // A target from a known configuration: §1.7's "pan .3, lift -.4, elbow .6, wflex -.2, wroll 1.0" row.
   const std::vector<double> q_target = {0.3, -0.4, 0.6, -0.2, 1.0};
   DifferentialIk probe(model, {});
-  const PoseXyzw X_WT = probe.SitePose(q_target);
+  const Pose X_WT = probe.SitePose(q_target);
   EXPECT_NEAR(X_WT[0], 0.328054, 2e-6);
   EXPECT_NEAR(X_WT[1], -0.096515, 2e-6);
   EXPECT_NEAR(X_WT[2], 0.205075, 2e-6);

@@ -52,7 +52,7 @@ TEST_P(IkReachTest, ReachesTargetsFromFkOfRandomConfigurations) {
   double worst_position = 0.0, worst_orientation = 0.0;
   for (int n = 0; n < kTargets; ++n) {
     const std::vector<double> q_target = RandomConfiguration(ik, rng);
-    const PoseXyzw X_WT = ik.SitePose(q_target);
+    const Pose X_WT = ik.SitePose(q_target);
     std::vector<double> q = q_target;
     for (std::size_t i = 0; i < q.size(); ++i) {
       q[i] = std::clamp(q[i] + std::uniform_real_distribution<double>(-kSeedOffsetRad, kSeedOffsetRad)(rng),
@@ -70,7 +70,7 @@ TEST_P(IkReachTest, ReachesTargetsFromFkOfRandomConfigurations) {
     worst_position = std::max(worst_position, result.position_error_m);
     worst_orientation = std::max(worst_orientation, result.orientation_error_rad);
     // The reported residual is the true one.
-    const PoseXyzw X_WS = ik.SitePose(q);
+    const Pose X_WS = ik.SitePose(q);
     const double dx = X_WS[0] - X_WT[0], dy = X_WS[1] - X_WT[1], dz = X_WS[2] - X_WT[2];
     EXPECT_NEAR(std::sqrt(dx * dx + dy * dy + dz * dz), result.position_error_m, 1e-12);
   }
