@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include "retarget/core/error.h"
+#include "sim/mujoco/position_actuator.h"
 
 namespace tb::sim {
 
@@ -12,11 +13,7 @@ ActuatorMap::ActuatorMap(const Model& model) : source_(model.source()) {
   const mjModel* m = model.raw();
   constexpr double kInf = std::numeric_limits<double>::infinity();
   for (int a = 0; a < m->nu; ++a) {
-    const mjtNum* gain = m->actuator_gainprm + a * mjNGAIN;
-    const mjtNum* bias = m->actuator_biasprm + a * mjNBIAS;
-    const bool is_position = m->actuator_gaintype[a] == mjGAIN_FIXED && m->actuator_biastype[a] == mjBIAS_AFFINE &&
-                             bias[0] == 0 && bias[1] == -gain[0];
-    if (!is_position || m->actuator_trntype[a] != mjTRN_JOINT) continue;
+    if (!internal::IsJointPositionActuator(m, a)) continue;
     JointActuator entry;
     entry.actuator_id = a;
     entry.joint_id = m->actuator_trnid[2 * a];

@@ -10,17 +10,15 @@
 namespace tb::sim {
 
 struct GhostPoser::Scratch {
-  struct DataDeleter {
-    void operator()(mjData* d) const { mj_deleteData(d); }
-  };
-  std::unique_ptr<mjData, DataDeleter> data;
+  explicit Scratch(const Model& model) : data(model) {}
+  Data data;  // the leader's configuration: the simulation's Data only receives the mocap poses
 };
 
 GhostPoser::GhostPoser(const Model& model, std::vector<std::string> joint_names, std::string prefix)
     : model_id_(model.id()),
       model_(model.raw()),
       joint_names_(std::move(joint_names)),
-      scratch_(std::make_unique<Scratch>()) {
+      scratch_(std::make_unique<Scratch>(model)) {
   const mjModel* m = model.raw();
   std::vector<std::string> model_joints;
   for (int j = 0; j < m->njnt; ++j) {
@@ -51,10 +49,7 @@ GhostPoser::GhostPoser(const Model& model, std::vector<std::string> joint_names,
   for (int b = 1; b < m->nbody; ++b) {
     if (needed[static_cast<std::size_t>(b)]) chain_bodies_.push_back(b);
   }
-  scratch_->data.reset(mj_makeData(m));
-  TB_THROW_UNLESS(scratch_->data != nullptr, "sim::GhostPoser: MuJoCo could not allocate scratch data");
-  // Bodies off the ghost's chains (the world, fixed bases) keep the poses of one full pass.
-  mj_kinematics(m, scratch_->data.get());
+  // Bodies off the ghost's chains (the world, fixed bases) keep the poses of Data's first full pass.
 }
 
 // The world pose of body b from its parent's and its joints, as mj_kinematics computes it (MuJoCo's engine_core_smooth
@@ -63,7 +58,7 @@ GhostPoser::GhostPoser(const Model& model, std::vector<std::string> joint_names,
 // costs as much again as the bodies and is not needed for mocap poses.
 void GhostPoser::BodyKinematics(int b) const {
   const mjModel* m = model_;
-  mjData* s = scratch_->data.get();
+  mjData* s = scratch_->data.raw();
   mjtNum* xpos = s->xpos + 3 * b;
   mjtNum* xquat = s->xquat + 4 * b;
   const int parent = m->body_parentid[b];
@@ -98,11 +93,11 @@ GhostPoser::~GhostPoser() = default;
 void GhostPoser::PoseGhost(std::span<const double> q, Data& data) {
   TB_THROW_UNLESS(q.size() == joint_names_.size(), "sim::GhostPoser::PoseGhost(): q size: expected ",
                   joint_names_.size(), ", got ", q.size());
-  TB_THROW_UNLESS(data.model_id() == model_id_, "sim::GhostPoser::PoseGhost(): data belongs to another model");
+  TB_DEMAND(data.model_id() == model_id_);
   for (const double value : q) {
     if (!std::isfinite(value)) return;
   }
-  mjData* s = scratch_->data.get();
+  mjData* s = scratch_->data.raw();
   for (std::size_t i = 0; i < q.size(); ++i) s->qpos[qpos_address_[i]] = q[i];
   for (const int b : chain_bodies_) BodyKinematics(b);
   mjData* d = data.raw();

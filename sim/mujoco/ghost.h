@@ -37,7 +37,8 @@ class GhostPoser {
   /// Writes the ghost's mocap poses into `data` for leader joint positions q (rad or m, joint_names() order).
   /// Non-finite entries leave the ghost where it was. Does not allocate. The poses show in the next render (or
   /// after Forward()).
-  /// @throws std::exception if q.size() != joint_names().size() or `data` belongs to another model.
+  /// @pre `data` was made for the same model (checked; aborts otherwise, see model.h's error policy).
+  /// @throws std::exception if q.size() != joint_names().size().
   void PoseGhost(std::span<const double> q, Data& data);
 
  private:

@@ -14,10 +14,8 @@
 namespace tb::sim {
 
 struct DifferentialIk::Workspace {
-  struct DataDeleter {
-    void operator()(mjData* d) const { mj_deleteData(d); }
-  };
-  std::unique_ptr<mjData, DataDeleter> scratch;
+  explicit Workspace(const Model& model) : scratch(model) {}
+  Data scratch;  // the solver's own state: the simulation's Data is never touched
   std::vector<mjtNum> jacp;                     // (3 x nv), row-major as MuJoCo writes it
   std::vector<mjtNum> jacr;                     // (3 x nv)
   Eigen::Matrix<double, 6, Eigen::Dynamic> Jw;  // (6 x n) weighted Jacobian of the solver's joints
@@ -58,7 +56,7 @@ PoseError ComputeError(const mjtNum p_WT[3], const mjtNum quat_WT[4], const mjtN
 }  // namespace
 
 DifferentialIk::DifferentialIk(const Model& model, IkConfig config)
-    : model_id_(model.id()), model_(model.raw()), config_(std::move(config)), ws_(std::make_unique<Workspace>()) {
+    : model_id_(model.id()), model_(model.raw()), config_(std::move(config)), ws_(std::make_unique<Workspace>(model)) {
   const mjModel* m = model.raw();
   TB_THROW_UNLESS(config_.damping >= 0 && config_.position_weight >= 0 && config_.orientation_weight >= 0 &&
                       config_.position_tolerance_m >= 0 && config_.orientation_tolerance_rad >= 0 &&
@@ -108,8 +106,6 @@ DifferentialIk::DifferentialIk(const Model& model, IkConfig config)
     upper_.push_back(limited ? m->jnt_range[2 * j + 1] : kInf);
   }
 
-  ws_->scratch.reset(mj_makeData(m));
-  TB_THROW_UNLESS(ws_->scratch != nullptr, "sim::DifferentialIk: MuJoCo could not allocate scratch data");
   ws_->jacp.assign(3 * static_cast<std::size_t>(m->nv), 0.0);
   ws_->jacr.assign(3 * static_cast<std::size_t>(m->nv), 0.0);
   const auto n = static_cast<Eigen::Index>(joints.size());
@@ -122,13 +118,13 @@ DifferentialIk& DifferentialIk::operator=(DifferentialIk&&) noexcept = default;
 DifferentialIk::~DifferentialIk() = default;
 
 void DifferentialIk::SetBackground(const Data& data) {
-  TB_THROW_UNLESS(data.model_id() == model_id_, "sim::DifferentialIk::SetBackground(): data of another model");
+  TB_DEMAND(data.model_id() == model_id_);
   const std::span<const double> qpos = data.qpos();
-  std::copy(qpos.begin(), qpos.end(), ws_->scratch->qpos);
+  std::copy(qpos.begin(), qpos.end(), ws_->scratch.qpos().begin());
 }
 
 void DifferentialIk::Kinematics(std::span<const double> q) {
-  mjData* d = ws_->scratch.get();
+  mjData* d = ws_->scratch.raw();
   for (std::size_t i = 0; i < q.size(); ++i) d->qpos[qpos_address_[i]] = q[i];
   mj_kinematics(model_, d);
   mj_comPos(model_, d);  // mj_jacSite reads cdof and subtree_com
@@ -138,7 +134,7 @@ Pose DifferentialIk::SitePose(std::span<const double> q) {
   TB_THROW_UNLESS(q.size() == num_joints(), "sim::DifferentialIk::SitePose(): q size: expected ", num_joints(),
                   ", got ", q.size());
   Kinematics(q);
-  const mjData* d = ws_->scratch.get();
+  const mjData* d = ws_->scratch.raw();
   mjtNum quat[4];
   mju_mat2Quat(quat, d->site_xmat + 9 * site_id_);
   if (quat[0] < 0) {
@@ -160,7 +156,7 @@ IkResult DifferentialIk::Solve(const Pose& X_WT, std::span<double> q) {
   const mjtNum p_WT[3] = {X_WT[0], X_WT[1], X_WT[2]};
   const mjtNum quat_WT[4] = {X_WT[6] / quat_norm, X_WT[3] / quat_norm, X_WT[4] / quat_norm, X_WT[5] / quat_norm};
 
-  mjData* d = ws_->scratch.get();
+  mjData* d = ws_->scratch.raw();
   const std::size_t nv = static_cast<std::size_t>(model_->nv);
   const double wp = config_.position_weight;
   const double wr = config_.orientation_weight;

@@ -34,7 +34,7 @@ ActionApplyResult JointAction::Apply(std::span<const double> action, Data& data,
                   labels_.size(), ", got ", action.size());
   TB_THROW_UNLESS(excess.empty() || excess.size() == labels_.size(), "sim::JointAction::Apply(): excess has ",
                   excess.size(), " entries; expected none or ", labels_.size());
-  TB_THROW_UNLESS(data.model_id() == model_id_, "sim::JointAction::Apply(): data belongs to another model");
+  TB_DEMAND(data.model_id() == model_id_);
   ActionApplyResult result;
   const std::span<double> ctrl = data.ctrl();
   for (std::size_t i = 0; i < action.size(); ++i) {

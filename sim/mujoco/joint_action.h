@@ -38,8 +38,9 @@ class JointAction {
   /// skipped and counted. When `excess` is given (size() entries), excess[i] is how far action[i] lay beyond its
   /// range: action - upper above it, action - lower (negative) below it, 0 inside it or when not finite.
   /// Does not allocate.
-  /// @throws std::exception if action.size() != size() ("expected N, got M"), excess is neither empty nor size()
-  ///         long, or `data` belongs to another model.
+  /// @pre `data` was made for the same model (checked; aborts otherwise, see model.h's error policy).
+  /// @throws std::exception if action.size() != size() ("expected N, got M") or excess is neither empty nor size()
+  ///         long.
   ActionApplyResult Apply(std::span<const double> action, Data& data, std::span<double> excess = {}) const;
 
  private:

@@ -13,6 +13,7 @@
 #include <mujoco/mujoco.h>
 
 #include "retarget/core/error.h"
+#include "sim/mujoco/position_actuator.h"
 
 namespace tb::sim {
 namespace {
@@ -188,12 +189,7 @@ void Model::ApplyGainPreset(const std::string& name) {
                frictionloss = values[4];
   const mjtNum kv = m->numeric_size[id] == kGainPresetSizeWithKv ? values[5] : 0.0;
   for (int a = 0; a < m->nu; ++a) {
-    // A <position> actuator: fixed gain kp, affine bias -kp * length, on a joint.
-    const mjtNum* gain = m->actuator_gainprm + a * mjNGAIN;
-    const mjtNum* bias = m->actuator_biasprm + a * mjNBIAS;
-    const bool is_position = m->actuator_gaintype[a] == mjGAIN_FIXED && m->actuator_biastype[a] == mjBIAS_AFFINE &&
-                             bias[0] == 0 && bias[1] == -gain[0];
-    if (!is_position || m->actuator_trntype[a] != mjTRN_JOINT) continue;
+    if (!internal::IsJointPositionActuator(m, a)) continue;
     m->actuator_gainprm[a * mjNGAIN] = kp;
     m->actuator_biasprm[a * mjNBIAS + 1] = -kp;
     m->actuator_biasprm[a * mjNBIAS + 2] = -kv;

@@ -14,7 +14,10 @@
 // Error policy. Loading reports problems through MuJoCo's error buffer; FromFile turns them into tb::Error naming
 // the file and MuJoCo's message. Outside loading, a call to mju_error means a broken model or a bug in our use of
 // MuJoCo (an out-of-range index, an exhausted stack): our handler prints one line to stderr and calls std::abort().
-// We never throw C++ exceptions through MuJoCo's C frames. Warnings (mju_warning) never stop anything: the handler
+// We never throw C++ exceptions through MuJoCo's C frames. A Data handed to anything made for another Model (Step,
+// Forward, Reset, the action adapters, the IK, the ghost, the contact counter) is the same kind of bug, never bad
+// input, so it is one policy everywhere: checked always, and std::abort() with the file and line, as mju_error.
+// Warnings (mju_warning) never stop anything: the handler
 // prints one line to stderr and counts them (GlobalWarningCount()); per-step instabilities are read from mjData's
 // warning counters with TakeWarnings(). Neither handler ever reads stdin or writes MUJOCO_LOG.TXT.
 

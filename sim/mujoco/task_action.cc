@@ -59,7 +59,7 @@ TaskAction::TaskAction(const Model& model, TaskActionConfig config)
 }
 
 void TaskAction::Seed(const Data& data) {
-  TB_THROW_UNLESS(data.model_id() == model_id_, "sim::TaskAction::Seed(): data belongs to another model");
+  TB_DEMAND(data.model_id() == model_id_);
   ik_.SetBackground(data);
   const std::span<const double> qpos = data.qpos();
   for (std::size_t i = 0; i < q_.size(); ++i) {
@@ -95,7 +95,7 @@ TaskActionResult TaskAction::Apply(std::span<const double> action, Data& data) {
   TB_THROW_UNLESS(action.size() == action_size(), "sim::TaskAction::Apply(): action size: expected ",
                   action_size(), " ([x, y, z, qx, qy, qz, qw", has_gripper_ ? ", gripper]" : "]", "), got ",
                   action.size());
-  TB_THROW_UNLESS(data.model_id() == model_id_, "sim::TaskAction::Apply(): data belongs to another model");
+  TB_DEMAND(data.model_id() == model_id_);
   TaskActionResult result;
   result.gripper_ctrl = std::numeric_limits<double>::quiet_NaN();
   const std::span<double> ctrl = data.ctrl();

@@ -74,7 +74,8 @@ class TaskAction {
   /// to data.ctrl. A non-finite pose leaves the arm targets unchanged (ik.status = kInvalidTarget); a non-finite
   /// gripper entry leaves the gripper target unchanged. Writes ctrl even when IK does not converge (the best
   /// joint positions found): the residual says how far off it is. Does not allocate.
-  /// @throws std::exception if action.size() != action_size() or `data` belongs to another model.
+  /// @pre `data` was made for the same model (checked; aborts otherwise, see model.h's error policy).
+  /// @throws std::exception if action.size() != action_size().
   TaskActionResult Apply(std::span<const double> action, Data& data);
 
   /// X_FT for a leader end-effector pose X_LE (the first 7 action entries).

@@ -121,5 +121,16 @@ TEST_F(ActionTest, TaskActionTracksAnEePoseOnTheFollower) {
   EXPECT_EQ(std::vector<double>(data.ctrl().begin(), data.ctrl().end()), ctrl_before);
 }
 
+// A Data made for another Model is a bug, not input: one policy everywhere, demand-and-abort (model.h).
+TEST(ActionDeathTest, DataOfAnotherModelAborts) {
+  const Model model = Model::FromFile(Repo(testing::kSo101Scene));
+  const Model other = Model::FromFile(Repo(testing::kSo101Scene));
+  Data foreign(other);
+  const JointAction action(model, {"elbow_flex"});
+  const std::array<double, 1> target = {0.1};
+  EXPECT_DEATH(action.Apply(target, foreign), "TB_DEMAND\\(data.model_id\\(\\) == model_id_\\) failed");
+  EXPECT_DEATH(Step(model, foreign), "TB_DEMAND\\(data.model_id\\(\\) == model.id\\(\\)\\) failed");
+}
+
 }  // namespace
 }  // namespace tb::sim
