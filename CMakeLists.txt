@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.20)
 project(teleopbench VERSION 0.1.0 LANGUAGES CXX)
 
-# Options (design guide §6.1). Nothing here sets global compile flags; every target opts in.
+# Options. Nothing here sets global compile flags; every target opts in (through tb_configure_target).
 option(TB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TB_BUILD_BENCHMARKS "Build teleopbench_bench (Google Benchmark)" ON)
 option(TB_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI turns this on)" OFF)

@@ -1,8 +1,9 @@
 #pragma once
 
-// The leader-device interface (ros2_control style, design guide §5): a device has a lifecycle, and once active it
-// is read once per control tick. read() fills a timestamped joint-state frame and returns a status; an expected
-// per-read problem (a timeout, a bad checksum, a servo that did not answer) is a status, never an exception.
+// The leader-device interface (in the style of ros2_control's hardware interfaces): a device has a lifecycle, and
+// once active it is read once per control tick. read() fills a timestamped joint-state frame and returns a status;
+// an expected per-read problem (a timeout, a bad checksum, a servo that did not answer) is a status, never an
+// exception.
 //
 //   Open() -> Activate() -> Read(...) ... -> Deactivate() -> Close()
 //

@@ -1,14 +1,16 @@
 <!--
   SO-101 follower arm on a table, for teleopbench (MuJoCo 2.2.2). Written for this project; see scenes/README.md.
 
-  Kinematics: the body chain uses the joint origins of scenes/so101_leader.urdf (so101-model-and-metrics.md §1.3,
-  the values of TheRobotStudio so101_new_calib.urdf) digit for digit. Orientations are given as the URDF's rpy
-  through euler="r p y" with eulerseq="XYZ" (fixed axes X, then Y, then Z: R = Rz(y) Ry(p) Rx(r), the URDF rule),
-  so MuJoCo computes the same rotations our URDF kinematics does. The robot base (base_link) is the world frame.
-  The end-effector site "ee" is the URDF's gripper_frame_link (fixed joint gripper_frame_joint, rpy 0 π 0) -
-  not TRS' "gripperframe" site, whose orientation differs by R_y(90°) (§1.7).
+  Kinematics: the body chain uses the joint origins of scenes/so101_leader.urdf (the values of
+  TheRobotStudio/SO-ARM100@fda892cb:Simulation/SO101/so101_new_calib.urdf) digit for digit. Orientations are given
+  as the URDF's rpy through euler="r p y" with eulerseq="XYZ" (fixed axes X, then Y, then Z: R = Rz(y) Ry(p) Rx(r),
+  the URDF rule), so MuJoCo computes the same rotations our URDF kinematics does. The robot base (base_link) is the
+  world frame. The end-effector site "ee" is the URDF's gripper_frame_link (fixed joint gripper_frame_joint, rpy
+  0 π 0) - not TRS' "gripperframe" site (so101_new_calib.xml, quat 0.7071 0 0.7071 0), whose orientation differs
+  from it by R_y(90°).
 
-  Inertials: §1.4 (COM and full inertia in the link frame, order ixx iyy izz ixy ixz iyz). Geoms carry no mass.
+  Inertials: those of so101_new_calib.urdf (COM and full inertia in the link frame, order ixx iyy izz ixy ixz iyz).
+  Geoms carry no mass.
 
   Actuators: position servos on every joint, ctrlrange = joint range. MuJoCo 2.2.2 has no <position kv=...>, so they
   are written as <general> actuators with the same meaning: force = kp * (ctrl - q) - kv * qdot, clipped to the force

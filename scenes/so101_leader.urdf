@@ -2,11 +2,11 @@
 <!--
   SO-101 leader arm for teleopbench: kinematics and inertials, primitive visuals, no meshes.
 
-  Written for teleopbench from the tables of so101-model-and-metrics.md §1.3 (joints) and §1.4 (link inertials),
-  which give the exact values of TheRobotStudio/SO-ARM100@fda892cb:Simulation/SO101/so101_new_calib.urdf
-  (Apache-2.0). Joint names, parent/child links, origins, axes and limits are those of so101_new_calib ("new
-  calibration": q = 0 is the middle of each joint's range, the upper arm vertical and the forearm horizontal), so
-  a joint-space mirror of the leader drives the follower one to one. The gripper keeps the follower jaw's range
+  Written for teleopbench with the exact joint and link-inertial values of
+  TheRobotStudio/SO-ARM100@fda892cb:Simulation/SO101/so101_new_calib.urdf (Apache-2.0). Joint names, parent/child
+  links, origins, axes and limits are those of so101_new_calib ("new calibration": q = 0 is the middle of each
+  joint's range, the upper arm vertical and the forearm horizontal), so a joint-space mirror of the leader drives
+  the follower one to one. The gripper keeps the follower jaw's range
   (-0.174533 .. 1.74533 rad); the real leader has a handle and trigger instead.
 
   gripper_frame_link is the end-effector frame that IsaacTeleop's ee_pose example uses (ee_link

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # check_layering.sh ROOT: greps the #include lines under ROOT/retarget and ROOT/devices and fails if a lower layer
-# reaches up (design guide §6.1). target_link_libraries already stops a lower target from *linking* MuJoCo or the
+# reaches up. target_link_libraries already stops a lower target from *linking* MuJoCo or the
 # graph, but a stray header include can still compile through a transitive include path, so we check the text too.
 #
 # Rules:
@@ -74,7 +74,7 @@ check_tree() {
 
   if [ -n "$hits" ]; then
     printf '%s\n' "$hits"
-    echo "layering: FAILED ($(printf '%s\n' "$hits" | wc -l) violation(s) in ${#files[@]} files; see design guide §6.1)"
+    echo "layering: FAILED ($(printf '%s\n' "$hits" | wc -l) violation(s) in ${#files[@]} files)"
     return 1
   fi
   echo "layering: ok (${#files[@]} files checked)"

@@ -100,7 +100,7 @@ def csv_frames(stream, path, args):
 
 
 def synthetic_frames(seconds, args):
-    """IsaacTeleop's SO-101 synthetic leader (retargeting-behaviour.md §2.7): frame counter f from 0 at 90 Hz,
+    """IsaacTeleop's SO-101 synthetic leader (NVIDIA/IsaacTeleop@eb2cbd57:src/plugins/so101_leader/): frame counter f from 0 at 90 Hz,
     arm joint i: 0.6 sin(2 pi f/90 + 0.5 i) rad; gripper 0.5 (1 + sin(2 pi f/90)), already in [0, 1]."""
     rate = args.synthetic_hz
     n = round(seconds * rate)

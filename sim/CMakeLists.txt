@@ -1,20 +1,24 @@
-# sim/ holds the MuJoCo follower (issue 4) and the command-line front end, the only place that catches exceptions.
+# sim/ holds the MuJoCo follower, the closed loop and the command-line front end (tb::cli + teleopbench); the CLI is
+# the only place besides the tests that catches exceptions.
 add_subdirectory(mujoco)
 add_subdirectory(scoring)
 add_subdirectory(loop)
 
-add_executable(teleopbench
-  cli/main.cc
+# tb::cli -- the commands, as a library (MuJoCo's libsimulate pattern): tests link the code that ships, and
+# teleopbench's main.cc only adds them to one CLI11 app and turns exceptions into one-line errors.
+add_library(tb_cli
+  cli/device_commands.cc
+  cli/recording_commands.cc
   cli/retarget_command.cc
   cli/run_command.cc
-  cli/recording_commands.cc
-  cli/device_commands.cc
+  cli/stream_spec.cc
 )
-target_link_libraries(teleopbench PRIVATE tb::pipeline tb::loop CLI11::CLI11 tb::mcap tb::replay)
-if(TARGET tb::feetech)  # `record --device so101:PORT`
-  target_link_libraries(teleopbench PRIVATE tb::feetech)
-  target_compile_definitions(teleopbench PRIVATE TB_RECORD_WITH_FEETECH=1)
-endif()
+add_library(tb::cli ALIAS tb_cli)
+target_link_libraries(tb_cli PUBLIC tb::pipeline tb::loop tb::mcap tb::replay tb::feetech CLI11::CLI11)
+tb_configure_target(tb_cli)
+
+add_executable(teleopbench cli/main.cc)
+target_link_libraries(teleopbench PRIVATE tb::cli)
 target_compile_definitions(teleopbench PRIVATE TB_VERSION="${PROJECT_VERSION}")
 tb_configure_target(teleopbench)
 install(TARGETS teleopbench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -38,6 +38,12 @@ tb_add_test(pipeline_tests
   LIBS tb::pipeline
   LABELS pipeline)
 
+# The command library teleopbench is built from (tb::cli).
+tb_add_test(cli_tests
+  SOURCES cli/stream_spec_test.cc
+  LIBS tb::cli
+  LABELS cli)
+
 # Shell smoke tests of the installed-style executable (MuJoCo's testspeed_test.sh idea).
 add_test(NAME cli_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
@@ -46,7 +52,7 @@ add_test(NAME run_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_smoke PROPERTIES LABELS cli)
 
-# Layering: retarget/ and devices/ never include MuJoCo or GL (design guide §6.1).
+# Layering: retarget/ and devices/ never include MuJoCo or GL; see scripts/check_layering.sh for every rule.
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(kinematics)

@@ -1,7 +1,7 @@
 #pragma once
 
-// Little-endian serialization primitives of MCAP (spec §"Serialization"): fixed-width integers, u32-prefixed
-// strings, length-prefixed byte ranges. Internal to devices/mcap.
+// Little-endian serialization primitives of MCAP (the "Serialization" section of https://mcap.dev/spec): fixed-width
+// integers, u32-prefixed strings, length-prefixed byte ranges. Internal to devices/mcap.
 
 #include <cstdint>
 #include <cstring>

@@ -1,9 +1,10 @@
 #pragma once
 
-// Records joint-state frames to MCAP the way Isaac Teleop does (team reference so101-device-and-mcap.md §3.9):
-// profile "teleop", one schema core.JointStateOutputRecord (encoding "flatbuffer", the .bfbs as data), topics
-// `<source>/joint_state` (every sample) and `<source>/joint_state_tracked` (what Isaac Teleop's replay reads),
-// log_time = publish_time = the frame's arrival time in ns, one sequence counter shared by both topics.
+// Records joint-state frames to MCAP the way Isaac Teleop does (NVIDIA/IsaacTeleop@eb2cbd57:src/core/mcap/ and
+// docs/source/references/mcap_record_replay.rst): profile "teleop", one schema core.JointStateOutputRecord
+// (encoding "flatbuffer", the .bfbs as data), topics `<source>/joint_state` (every sample) and
+// `<source>/joint_state_tracked` (what Isaac Teleop's replay reads), log_time = publish_time = the frame's arrival
+// time in ns, one sequence counter shared by both topics.
 
 #include <cstdint>
 #include <string>

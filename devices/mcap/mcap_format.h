@@ -1,7 +1,7 @@
 #pragma once
 
-// MCAP constants from the public specification (team reference so101-device-and-mcap.md §3): the magic, the record
-// opcodes, and the chunk compressions teleopbench supports.
+// MCAP constants from the public specification (https://mcap.dev/spec): the magic, the record opcodes, and the
+// chunk compressions teleopbench supports.
 
 #include <array>
 #include <cstdint>

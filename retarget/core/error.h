@@ -1,6 +1,6 @@
 #pragma once
 
-// Error reporting for teleopbench (design guide §6.5).
+// Error reporting for teleopbench.
 //
 // Configuration and I/O problems throw tb::Error, whose message starts with the function that noticed and names
 // the file, node, joint or port involved. Per-frame, expected outcomes are never thrown: they are status values.

@@ -1,8 +1,8 @@
 #pragma once
 
 // The device joint-state frame: what a leader device (devices/) hands to the retargeting graph's
-// JointStateSource. It mirrors Isaac Teleop's core.JointStateOutput schema (retargeting-behaviour.md §2.1):
-// joints are keyed by name, so their order on the wire does not matter.
+// JointStateSource. It mirrors Isaac Teleop's core.JointStateOutput schema (NVIDIA/IsaacTeleop@eb2cbd57:
+// src/core/schema/fbs/joint_state.fbs): joints are keyed by name, so their order on the wire does not matter.
 
 #include <array>
 #include <cstdint>

@@ -1,6 +1,7 @@
 #pragma once
 
-// The per-frame context every node of a graph sees (retargeting-behaviour.md §1.4): one object per frame, shared.
+// The per-frame context every node of a graph sees (upstream's ComputeContext, GraphTime and ExecutionEvents in
+// NVIDIA/IsaacTeleop@eb2cbd57:src/python/isaacteleop/retargeting_engine/interface/): one object per frame, shared.
 
 #include <cstdint>
 #include <optional>

@@ -1,6 +1,7 @@
 #pragma once
 
-// Live-tunable parameters of a node (retargeting-behaviour.md §1.5).
+// Live-tunable parameters of a node, after Isaac Teleop's ParameterState (NVIDIA/IsaacTeleop@eb2cbd57:
+// src/python/isaacteleop/retargeting_engine/interface/parameter_state.py and tunable_parameter.py).
 //
 // Threading model: any thread may Set/Get/Reset/Load/Save at any time. Those calls change the *requested* values
 // only. The thread that computes the graph calls Sync() at the start of every frame (Graph::Compute does this for

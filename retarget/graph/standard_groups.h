@@ -1,6 +1,7 @@
 #pragma once
 
-// The standard group types of Isaac Teleop (retargeting-behaviour.md §1.1). Slot names, order, dtypes and shapes
+// The standard group types of Isaac Teleop (NVIDIA/IsaacTeleop@eb2cbd57:
+// src/python/isaacteleop/retargeting_engine/tensor_types/standard_types.py). Slot names, order, dtypes and shapes
 // are exactly upstream's, so pipelines built for it connect the same way here.
 
 #include <cstddef>

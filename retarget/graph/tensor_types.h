@@ -1,6 +1,7 @@
 #pragma once
 
-// The retargeting graph's type system (retargeting-behaviour.md §1.1).
+// The retargeting graph's type system, after Isaac Teleop's (NVIDIA/IsaacTeleop@eb2cbd57:
+// src/python/isaacteleop/retargeting_engine/interface/ and .../retargeting_engine/tensor_types/).
 //
 // A port carries one *group*: an ordered list of named *slots*. A slot is a float, int or bool scalar, a
 // fixed-shape array of a fixed dtype, or a device joint-state frame (the record a JointStateSource reads).
@@ -8,9 +9,10 @@
 // Two groups are compatible when they have the same number of slots and every slot has the same kind, dtype and
 // shape. Slot and group names are NOT compared (as upstream) -- except for *named scalar groups*, such as a list of
 // joint names, where the names are the meaning of the data: there the name lists must be equal and in the same
-// order. Upstream's docs promise that check; its code does not do it (§2.6). A named group feeding a plain group
-// (or the reverse) is checked structurally only, so fixed-schema outputs such as a gripper command can still feed
-// a labelled TensorReorderer input.
+// order. Upstream's docs promise that check (docs/source/references/retargeting/joint_space.rst); its code does not
+// do it, because FloatType's instance check always passes. A named group feeding a plain group (or the reverse) is
+// checked structurally only, so fixed-schema outputs such as a gripper command can still feed a labelled
+// TensorReorderer input.
 
 #include <cstddef>
 #include <cstdint>

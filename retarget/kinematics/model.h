@@ -1,7 +1,8 @@
 #pragma once
 
 // The immutable kinematic model of a fixed-base robot: links (frames) and the joints between them, loaded from a
-// URDF (design guide §3 and §6.2: Model is const, Data is the workspace, algorithms are free functions).
+// URDF. As in Pinocchio's Model/Data split (and MuJoCo's mjModel/mjData), the Model is const, the Data is the
+// workspace, and algorithms are free functions.
 //
 //   const kin::Model model = kin::Model::FromUrdfFile("scenes/so101_leader.urdf");
 //   kin::Data data(model);

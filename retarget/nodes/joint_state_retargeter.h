@@ -1,6 +1,7 @@
 #pragma once
 
-// JointStateRetargeter: maps a leader device's joints onto a robot action (retargeting-behaviour.md §2.3-2.4).
+// JointStateRetargeter: maps a leader device's joints onto a robot action (as upstream's, NVIDIA/IsaacTeleop@eb2cbd57:
+// src/python/isaacteleop/retargeters/joint_space/joint_state_retargeter.py).
 //
 // Joint mode: each target joint is `offset + sign * scale * device_value`, where the device joint is the first
 // joint_map entry that maps to the target, else the device joint of the target's own name. An absent input holds

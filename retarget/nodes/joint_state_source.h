@@ -1,7 +1,7 @@
 #pragma once
 
-// JointStateSource: turns a device joint-state frame into the configured joints, in order
-// (retargeting-behaviour.md §2.2).
+// JointStateSource: turns a device joint-state frame into the configured joints, in order (upstream's
+// JointStateSource, documented in NVIDIA/IsaacTeleop@eb2cbd57:docs/source/references/retargeting/joint_space.rst).
 //
 // Input  "deviceio_joint_state" (optional): one joint-state-frame slot. Absent = the device produced no frame.
 // Output "joints" (optional): a named scalar group, one float per configured joint name, in that order.

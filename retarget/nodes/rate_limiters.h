@@ -1,8 +1,8 @@
 #pragma once
 
-// The rate-limiting safety harness (retargeting-behaviour.md §1.6): EePoseRateLimiter and JointRateLimiter bound the
-// step per frame of a command stream without changing its contract, so either can be inserted between a producing
-// retargeter and the action wiring.
+// The rate-limiting safety harness (NVIDIA/IsaacTeleop@eb2cbd57:src/python/isaacteleop/retargeters/rate_limiter.py):
+// EePoseRateLimiter and JointRateLimiter bound the step per frame of a command stream without changing its
+// contract, so either can be inserted between a producing retargeter and the action wiring.
 //
 // Both are three-band governors. Motion below the clamp limit passes untouched; faster motion is approached at the
 // limit (max_*_velocity · dt from the last *emitted* command); and, when the reject_* thresholds are set, a frame

@@ -1,7 +1,7 @@
 #pragma once
 
-// TensorReorderer: flattens and reorders the outputs of several retargeters into one 1-D float32 action
-// (retargeting-behaviour.md §3).
+// TensorReorderer: flattens and reorders the outputs of several retargeters into one 1-D float32 action (as
+// upstream's, documented in NVIDIA/IsaacTeleop@eb2cbd57:docs/source/references/retargeting/index.rst).
 //
 // Inputs: one per configured input, all required. A "scalar" input is a named scalar group whose slot names are
 // its element labels (so connecting it checks the upstream joint names and their order); an "array" input is a

@@ -1,7 +1,8 @@
 #pragma once
 
-// ValueInput: a leaf that passes an externally supplied group into the graph (retargeting-behaviour.md §1.3), for
-// values such as a world_T_anchor transform.
+// ValueInput: a leaf that passes an externally supplied group into the graph (upstream's ValueInput in
+// NVIDIA/IsaacTeleop@eb2cbd57:src/python/isaacteleop/retargeting_engine/interface/), for values such as a
+// world_T_anchor transform.
 //
 // Input "value" and output "value" share one type. Declared optional, an unfed frame gives an absent output;
 // declared required, it must be fed every frame (Graph::Compute throws otherwise). The value is copied, so

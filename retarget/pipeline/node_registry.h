@@ -2,8 +2,8 @@
 
 // The node registry: the extension point of pipeline files. Every `kind:` in a pipeline file names a factory here.
 //
-// The built-in kinds are JointStateSource, JointStateRetargeter, TensorReorderer and ValueInput. A program adds its
-// own kinds before it loads a pipeline:
+// The six built-in kinds are JointStateSource, JointStateRetargeter, TensorReorderer, ValueInput, EePoseRateLimiter
+// and JointRateLimiter. A program adds its own kinds before it loads a pipeline:
 //
 //   tb::pipeline::NodeRegistry::Global().Register(
 //       "Doubler", [](const std::string& id, tb::pipeline::ConfigReader& config) {

@@ -42,6 +42,12 @@
 //   ValueInput            either type: HandInput | HeadInput | ControllerInput | FullBodyInput | TransformMatrix |
 //                         Generic3AxisPedalInput, or joints: [string] (a named scalar group "joints");
 //                         optional: bool (default false: the value must be fed every frame)
+//   EePoseRateLimiter     max_linear_velocity (default 0.25 m/s), max_angular_velocity (default 1.5 rad/s),
+//                         reject_linear_velocity, reject_angular_velocity (default unset: no rejection): number
+//   JointRateLimiter      joint_names: [string]; max_joint_velocity (default 1.5): number; joint_velocity_overrides:
+//                         {joint: number} (default {}); reject_joint_velocity (default unset): number
+//   both rate limiters    nominal_dt (default 1/60 s), max_dt (default 0.1 s), min_dt (default 1e-4 s): number;
+//                         max_consecutive_rejections: whole number (default 30; 0 refuses for ever)
 //
 // Errors
 // ------

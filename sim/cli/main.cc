@@ -1,5 +1,6 @@
-// teleopbench: the command-line front end. The only place in teleopbench that catches exceptions (design guide
-// §6.5): each subcommand throws, and this prints one line and chooses the exit code.
+// teleopbench: the command-line front end, a thin main over the tb::cli commands. The only place in teleopbench
+// that catches exceptions (besides the tests): each subcommand throws, and this prints one line and chooses the
+// exit code.
 
 #include <CLI/CLI.hpp>
 

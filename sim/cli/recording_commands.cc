@@ -18,11 +18,7 @@
 #include "devices/profile_leader.h"
 #include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
-#if TB_RECORD_WITH_FEETECH
-#include "devices/feetech/calibration.h"
-#include "devices/feetech/emulated_leader.h"
-#include "devices/feetech/so101_leader.h"
-#endif
+#include "sim/cli/stream_spec.h"
 
 namespace tb::cli {
 namespace {
@@ -31,54 +27,16 @@ volatile std::sig_atomic_t g_stop_requested = 0;
 
 extern "C" void RequestStop(int /*signal*/) { g_stop_requested = 1; }
 
-bool EndsWith(std::string_view text, std::string_view suffix) {
-  return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
-}
-
 std::int64_t MonotonicNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
 std::unique_ptr<devices::LeaderDevice> MakeDevice(const RecordOptions& options) {
-  const std::string& spec = options.device;
-  if (spec == "synthetic") return std::make_unique<devices::ProfileLeader>(devices::ProfileLeaderConfig{});
-  if (spec.rfind("synthetic:", 0) == 0) {
-    devices::ProfileLeaderConfig config;
-    config.profile = devices::ParseLeaderProfile(spec.substr(std::string_view("synthetic:").size()));
-    return std::make_unique<devices::ProfileLeader>(config);
-  }
-  const std::size_t colon = spec.find(':');
-  const std::string kind = spec.substr(0, colon);
-  const std::string argument = colon == std::string::npos ? std::string() : spec.substr(colon + 1);
-  if (kind == "csv" || kind == "mcap") {
-    TB_THROW_UNLESS(!argument.empty(), "record: --device ", kind, ":FILE needs a file");
-    devices::TraceReplayConfig config;
-    config.clock = devices::ReplayClock::kSimTime;  // the record loop's clock drives it (real or simulated)
-    return std::make_unique<devices::TraceReplay>(argument, config);
-  }
-  if (kind == "so101") {
-    TB_THROW_UNLESS(!argument.empty(), "record: --device so101:PORT needs a serial port");
-#if TB_RECORD_WITH_FEETECH
-    feetech::So101LeaderConfig config;
-    config.port = argument;
-    if (!options.calibration.empty()) config.calibration = feetech::LoadCalibrationFile(options.calibration);
-    return std::make_unique<feetech::So101Leader>(config);
-#else
-    TB_THROW("record: --device so101 is not available in this build (tb::feetech was not built)");
-#endif
-  }
-  if (kind == "emulated") {
-#if TB_RECORD_WITH_FEETECH
-    // The real driver reading an in-process emulator over a pty: six servos following upstream's synthetic leader.
-    feetech::EmulatedSo101LeaderConfig config;
-    if (!options.calibration.empty()) config.leader.calibration = feetech::LoadCalibrationFile(options.calibration);
-    return std::make_unique<feetech::EmulatedSo101Leader>(config);
-#else
-    TB_THROW("record: --device emulated is not available in this build (tb::feetech was not built)");
-#endif
-  }
-  TB_THROW("record: unknown device '", spec, "'; valid: [synthetic, csv:FILE, mcap:FILE, so101:PORT, emulated]");
+  const StreamSpec spec = ParseStreamSpec(options.device, "record: --device");
+  StreamOptions stream;
+  stream.calibration = options.calibration;
+  return MakeLeaderDevice(spec, stream);
 }
 
 std::int64_t FaultCount(const devices::DeviceCounters& counters) {
@@ -226,36 +184,35 @@ void RunInspect(const std::string& path) {
 }
 
 void RunConvert(const ConvertOptions& options) {
-  const bool in_mcap = EndsWith(options.in, ".mcap");
-  const bool out_mcap = EndsWith(options.out, ".mcap");
-  const bool in_csv = EndsWith(options.in, ".csv");
-  const bool out_csv = EndsWith(options.out, ".csv");
-  if (in_csv && out_mcap) {
+  // The input is a trace in the stream syntax (csv:FILE, mcap:FILE#TOPIC or a bare FILE.csv / FILE.mcap); the
+  // output a bare path whose extension says its format.
+  const StreamSpec in = ParseStreamSpec(options.in, "convert: IN");
+  const StreamSpec out = ParseStreamSpec(options.out, "convert: OUT");
+  TB_THROW_UNLESS(in.is_file() && out.is_file() && in.kind != out.kind, "convert: cannot convert '", options.in,
+                  "' to '", options.out, "'; supported: CSV -> MCAP and MCAP -> CSV");
+  if (in.kind == StreamKind::kCsv) {
     devices::CsvTraceOptions csv;
     csv.device_id = options.device_id;
     csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 0.01;
-    const devices::JointTrace trace = devices::LoadCsvTrace(options.in, csv);
+    const devices::JointTrace trace = devices::LoadCsvTrace(in.path, csv);
     devices::McapTraceWriteOptions write;
     write.source = options.source;
     write.compression = options.compression;
-    devices::SaveMcapTrace(trace, options.out, write);
+    devices::SaveMcapTrace(trace, out.path, write);
     std::fprintf(stderr, "convert: %zu frames '%s' -> '%s'\n", trace.frames.size(), options.in.c_str(),
                  options.out.c_str());
     return;
   }
-  if (in_mcap && out_csv) {
-    devices::McapTraceOptions read;
-    read.topic = options.topic;
-    const devices::JointTrace trace = devices::LoadMcapTrace(options.in, read);
-    devices::CsvTraceOptions csv;
-    csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 100.0;
-    devices::SaveCsvTrace(trace, options.out, csv);
-    std::fprintf(stderr, "convert: %zu frames '%s' -> '%s'\n", trace.frames.size(), options.in.c_str(),
-                 options.out.c_str());
-    return;
-  }
-  TB_THROW("convert: cannot convert '", options.in, "' to '", options.out,
-           "'; supported: .csv -> .mcap and .mcap -> .csv");
+  TB_THROW_UNLESS(options.topic.empty() || in.topic.empty() || options.topic == in.topic, "convert: --topic '",
+                  options.topic, "' and IN's '#", in.topic, "' disagree");
+  devices::McapTraceOptions read;
+  read.topic = options.topic.empty() ? in.topic : options.topic;
+  const devices::JointTrace trace = devices::LoadMcapTrace(in.path, read);
+  devices::CsvTraceOptions csv;
+  csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 100.0;
+  devices::SaveCsvTrace(trace, out.path, csv);
+  std::fprintf(stderr, "convert: %zu frames '%s' -> '%s'\n", trace.frames.size(), options.in.c_str(),
+               options.out.c_str());
 }
 
 void AddRecordingCommands(CLI::App& app) {
@@ -265,7 +222,7 @@ void AddRecordingCommands(CLI::App& app) {
   auto record_options = std::make_shared<RecordOptions>();
   CLI::App* record = app.add_subcommand("record", "Record a leader device to MCAP (Isaac Teleop's joint-state layout)");
   record->add_option("--device", record_options->device,
-                     "synthetic[:upstream|step|chirp|sweep] | csv:FILE | mcap:FILE | so101:PORT | emulated")
+                     std::string(kStreamSyntax))
       ->capture_default_str();
   record->add_option("--out", record_options->out, "output .mcap file")->required();
   record->add_option("--duration", record_options->duration_s, "seconds to record")->capture_default_str();

@@ -7,18 +7,14 @@
 #include <memory>
 #include <sstream>
 
-#include "devices/profile_leader.h"
-#include "devices/replay/csv_trace.h"
-#include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
 #include "retarget/pipeline/pipeline_file.h"
+#include "sim/cli/stream_spec.h"
 #include "sim/loop/run_report.h"
 #include "sim/mujoco/model.h"
 
 namespace tb::cli {
 namespace {
-
-constexpr std::string_view kSyntheticPrefix = "synthetic:";
 
 // "joint=value" pairs of --*-offset.
 std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::string>& items, const char* flag) {
@@ -43,20 +39,16 @@ std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::
 }
 
 std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {
-  if (options.stream.rfind(kSyntheticPrefix, 0) == 0) {
-    devices::ProfileLeaderConfig config;
-    config.profile = devices::ParseLeaderProfile(options.stream.substr(kSyntheticPrefix.size()));
-    config.duration_s = options.loop.duration_s;
-    config.center = loop::SyntheticLeaderCenter(model, config);
-    return std::make_unique<devices::ProfileLeader>(config);
-  }
-  const bool is_csv = options.stream.size() > 4 && options.stream.substr(options.stream.size() - 4) == ".csv";
-  if (is_csv) {
-    devices::CsvTraceOptions csv;
-    csv.gripper_scale = options.gripper_scale;
-    return std::make_unique<devices::TraceReplay>(devices::LoadCsvTrace(options.stream, csv));
-  }
-  return std::make_unique<devices::TraceReplay>(options.stream);
+  const StreamSpec spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
+  TB_THROW_UNLESS(spec.kind != StreamKind::kSo101 && spec.kind != StreamKind::kEmulated, "teleopbench run: --stream '",
+                  options.stream, "': run steps in sim time, faster than real time, and a live device cannot keep ",
+                  "up; record it first (teleopbench record --device ", options.stream,
+                  " --out REC.mcap) and run the recording");
+  StreamOptions stream;
+  stream.gripper_scale = options.gripper_scale;
+  stream.profile.duration_s = options.loop.duration_s;
+  stream.profile.center = loop::SyntheticLeaderCenter(model, stream.profile);
+  return MakeLeaderDevice(spec, stream);
 }
 
 void AddFaultOptions(CLI::App* command, const std::string& prefix, loop::FaultConfig& faults,
@@ -86,7 +78,7 @@ void AddRunCommand(CLI::App& app) {
       ->capture_default_str();
   command
       ->add_option("--stream", options->stream,
-                   "Leader stream: synthetic:upstream|step|chirp|sweep, or a trace file (.csv, .mcap)")
+                   std::string("Leader stream: ") + std::string(kStreamSyntax) + " (a recording, not a live device)")
       ->capture_default_str();
   command->add_option("--gripper-scale", options->gripper_scale,
                       "CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)")

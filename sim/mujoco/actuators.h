@@ -1,7 +1,7 @@
 #pragma once
 
-// ActuatorMap: joint name -> the position actuator that drives it, resolved once at set-up (design guide §1 lesson
-// 1: look names up once, cache ids and control ranges).
+// ActuatorMap: joint name -> the position actuator that drives it, resolved once at set-up (look names up once and
+// cache ids and control ranges, as MuJoCo's simulate caches jnt_qposadr_ and actuator_ctrlrange_).
 
 #include <cstddef>
 #include <optional>

@@ -1,7 +1,8 @@
 #pragma once
 
-// RAII ownership of MuJoCo's mjModel and mjData (design guide §1 lesson 1, §6.2: Model is const after load, Data is
-// the workspace), the MuJoCo error and warning handlers, and per-step warning read-out.
+// RAII ownership of MuJoCo's mjModel and mjData (unique_ptr with deleters, as MuJoCo's test/fixture.h; as in
+// MuJoCo's mjModel/mjData split, Model is const after load and Data is the workspace), the MuJoCo error and warning
+// handlers, and per-step warning read-out.
 //
 //   const sim::Model model = sim::Model::FromFile("scenes/so101_follower.xml", {.gain_preset = "kp998_kv"});
 //   sim::Data data(model);

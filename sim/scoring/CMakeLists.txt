@@ -1,4 +1,4 @@
-# tb::scoring -- tracking-error metrics over time series. tb::core and Eigen only, never MuJoCo (design guide §6.1),
+# tb::scoring -- tracking-error metrics over time series. tb::core and Eigen only, never MuJoCo,
 # so it is tested on synthetic signals and runs offline on recordings.
 add_library(tb_scoring
   cadence.cc

@@ -1,7 +1,7 @@
 #pragma once
 
-// Achieved control cadence (so101-model-and-metrics.md §5, LeRobot's CycleTimer idea): the tick intervals a run
-// actually had against the nominal control period.
+// Achieved control cadence (LeRobot's CycleTimer idea, huggingface/lerobot@7427f318:docs/source/il_robots.mdx): the
+// tick intervals a run actually had against the nominal control period.
 
 #include <cstddef>
 #include <cstdint>

@@ -1,7 +1,7 @@
 #pragma once
 
-// Tracking-error statistics (so101-model-and-metrics.md §5): RMSE, MAE, max abs and p95 of a reference-minus-response
-// error, with angle errors wrapped to (-pi, pi].
+// Tracking-error statistics: RMSE, MAE, max abs and p95 of a reference-minus-response error, with angle errors
+// wrapped to (-pi, pi].
 
 #include <cstddef>
 #include <span>

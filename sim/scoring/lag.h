@@ -1,7 +1,8 @@
 #pragma once
 
 // Latency between a reference (leader or command) and a response (follower) by cross-correlation, and the RMSE left
-// once that latency is taken out (so101-model-and-metrics.md §5).
+// once that latency is taken out (the correlation-peak delay estimate of García et al., "On-line estimation of
+// communication time delay in a robotic teleoperation system", Lat. Am. Appl. Res. 33(4), 2003).
 //
 // Method: both signals are resampled by linear interpolation onto one uniform clock (step: LagConfig::resample_step_s,
 // default the median tick interval). For every whole-step lag L in [min_lag, max_lag] the normalised correlation

@@ -1,7 +1,7 @@
 #pragma once
 
-// tb::scoring in one include: tracking-error metrics over time series (so101-model-and-metrics.md §5). No MuJoCo:
-// the closed loop feeds a Recorder, and the free functions score recordings offline.
+// tb::scoring in one include: tracking-error metrics over time series. No MuJoCo: the closed loop feeds a Recorder,
+// and the free functions score recordings offline.
 
 #include "sim/scoring/cadence.h"       // IWYU pragma: export
 #include "sim/scoring/error_stats.h"   // IWYU pragma: export

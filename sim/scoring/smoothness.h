@@ -1,6 +1,6 @@
 #pragma once
 
-// Smoothness and glitch counts (so101-model-and-metrics.md §5): log dimensionless jerk, jumps and stalls.
+// Smoothness and glitch counts: log dimensionless jerk, jumps and stalls.
 
 #include <cstdint>
 #include <optional>

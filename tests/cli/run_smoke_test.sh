@@ -89,6 +89,10 @@ expect_error() {
 
 expect_error missing_trace nope.csv --duration 2 --stream nope.csv --out "$work/missing"
 expect_error bad_offset --device-offset --duration 2 --device-offset bogus --out "$work/bad_offset"
+expect_error txt_stream "--stream 'trace.txt': not a stream; expected" --duration 2 --stream trace.txt \
+  --out "$work/txt_stream"
+expect_error live_stream "a live device cannot keep up; record it first" --duration 2 --stream emulated \
+  --out "$work/live_stream"
 expect_error bad_pose "--initial-pose: initial pose 'sofa' is not one of [leader, zero, home, rest]" --duration 2 \
   --initial-pose sofa --out "$work/bad_pose"
 expect_error bad_window "--score-from must be in [0, --duration = 2)" --duration 2 --score-from 2 --out "$work/bad_window"

@@ -29,7 +29,7 @@ using testing::StartEmulator;
 constexpr double kTickRad = 2.0 * std::numbers::pi / kTicksPerTurn;
 
 TEST(CalibrationJsonTest, RoundTripsLeRobotFiles) {
-  // The public LeRobot fixture values (reference §2.7), in LeRobot's own layout.
+  // The values of a public LeRobot calibration test fixture, in LeRobot's own layout.
   const std::string text = R"({
     "shoulder_pan": {"id": 1, "drive_mode": 0, "homing_offset": -33, "range_min": 743, "range_max": 3458},
     "shoulder_lift": {"id": 2, "drive_mode": 0, "homing_offset": -36, "range_min": 915, "range_max": 3273},

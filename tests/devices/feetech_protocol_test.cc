@@ -1,4 +1,6 @@
-// The Feetech codec against the byte vectors of the reference (so101-device-and-mcap.md §1.3, §2.3).
+// The Feetech codec against known byte vectors: SMS/STS protocol-0 packets in the layout of Feetech's scservo_sdk,
+// with checksums worked out by hand, and the STS sign-magnitude encodings (sign bit 11 for Homing_Offset, 15 for
+// positions) as LeRobot implements them (huggingface/lerobot@7427f318:src/lerobot/motors/).
 
 #include "devices/feetech/protocol.h"
 

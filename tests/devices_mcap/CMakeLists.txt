@@ -6,12 +6,10 @@ tb_add_test(mcap_tests
   LIBS tb::mcap tb::replay
   LABELS devices)
 
-# The recording subcommands' functions, compiled in directly (teleopbench itself is an executable).
+# The recording subcommands, from the tb::cli library teleopbench itself links.
 tb_add_test(recording_command_tests
-  SOURCES
-    inspect_test.cc
-    ${PROJECT_SOURCE_DIR}/sim/cli/recording_commands.cc
-  LIBS tb::mcap tb::replay CLI11::CLI11
+  SOURCES inspect_test.cc
+  LIBS tb::cli
   LABELS devices cli)
 
 # Its own executable: it links the allocation counter, which replaces operator new.

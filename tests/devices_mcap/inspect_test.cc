@@ -66,8 +66,11 @@ TEST(ConvertTest, McapToCsvAndErrors) {
   RunConvert({.in = mcap_path, .out = csv_path});
   EXPECT_EQ(tb::testing::ReadText(csv_path).substr(0, 60),
             tb::testing::ReadText(Recording("so101_cute_tapochek_ahe.csv")).substr(0, 60));
+  // A file that is neither .csv nor .mcap is refused, not guessed at; so is a conversion to the same format.
   EXPECT_THAT([&] { RunConvert({.in = "a.txt", .out = "b.mcap"}); },
-              ThrowsMessage<tb::Error>(HasSubstr("supported: .csv -> .mcap and .mcap -> .csv")));
+              ThrowsMessage<tb::Error>(HasSubstr("convert: IN 'a.txt': not a stream; expected")));
+  EXPECT_THAT([&] { RunConvert({.in = "a.csv", .out = "b.csv"}); },
+              ThrowsMessage<tb::Error>(HasSubstr("supported: CSV -> MCAP and MCAP -> CSV")));
   // A failed conversion leaves no output behind.
   const std::string never = ScratchPath("never.mcap");
   EXPECT_THAT([&] { RunConvert({.in = ScratchPath("missing.csv"), .out = never}); },
@@ -81,7 +84,7 @@ TEST(RecordTest, SyntheticWithSimClock) {
   const mcap::McapReader reader = mcap::McapReader::Open(path, {.allow_recovery = false});
   EXPECT_EQ(reader.messages().size(), 2u * 181u);  // frames 0..180 inclusive at 90 Hz
   EXPECT_THAT([&] { RunRecord({.device = "bogus", .out = path}); },
-              ThrowsMessage<tb::Error>(HasSubstr("unknown device 'bogus'; valid: [synthetic, csv:FILE")));
+              ThrowsMessage<tb::Error>(HasSubstr("record: --device 'bogus': not a stream; expected synthetic[")));
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// The replay and recording per-frame paths do not allocate once warmed up (design guide §6.2).
+// The replay and recording per-frame paths do not allocate once warmed up (like MuJoCo, which makes no memory
+// allocations after initialization).
 
 #include <cmath>
 

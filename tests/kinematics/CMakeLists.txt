@@ -1,5 +1,5 @@
-# Kinematics tests. Fixtures are read from tests/data through TB_SOURCE_DIR (tb_add_test's TB_TEST_DATA_DIR points
-# at the calling directory, tests/kinematics/data, which does not exist).
+# Kinematics tests. Fixtures are read from tests/data (tb_add_test defines TB_TEST_DATA_DIR as
+# ${PROJECT_SOURCE_DIR}/tests/data, and TB_SOURCE_DIR as the repository root).
 tb_add_test(kinematics_tests
   SOURCES kinematics_test.cc
   LIBS tb::kinematics)

@@ -31,7 +31,7 @@ using ::testing::ThrowsMessage;
 // Closed forms are exact up to round-off.
 constexpr double kFkTolM = 1e-9;
 constexpr double kFkTolRot = 1e-9;
-// The reference table of so101-model-and-metrics.md §1.7 and upstream's test values are printed with 6 decimals.
+// The SO-101 reference table below and upstream's test values are printed with 6 decimals.
 constexpr double kReferenceTol = 1e-6;
 // Central differences with step kFdStep: truncation ~ h^2 * |q'''| ~ 1e-13, round-off ~ 1e-16 / h ~ 1e-10.
 constexpr double kFdStep = 1e-6;
@@ -229,7 +229,8 @@ TEST(ForwardKinematicsTest, Mini2DofMatchesClosedForm) {
     const Eigen::VectorXd q = RandomConfiguration(model, rng);
     ForwardKinematics(model, data, q);
     const Eigen::Isometry3d& X_WT = LinkTransform(model, data, tool);
-    // retargeting-behaviour.md §5.1: tool = (0.2 cos j1, 0.2 sin j1, 0.1), R = Rz(j1) Ry(j2).
+    // The closed form of upstream's test_joint_state_retargeter.py URDF: tool = (0.2 cos j1, 0.2 sin j1, 0.1),
+    // R = Rz(j1) Ry(j2).
     EXPECT_LT(MaxAbsDiff(X_WT.translation(), Eigen::Vector3d(0.2 * std::cos(q[0]), 0.2 * std::sin(q[0]), 0.1)),
               kFkTolM);
     EXPECT_LT(MaxAbsDiff(X_WT.linear(), Rz(q[0]) * Ry(q[1])), kFkTolRot);
@@ -259,7 +260,8 @@ struct ReferenceRow {
   double x, y, z, qw, qx, qy, qz;
 };
 
-// so101-model-and-metrics.md §1.7: gripper_frame_link of so101_new_calib in base_link; quaternion (w, x, y, z).
+// gripper_frame_link of so101_new_calib in base_link; quaternion (w, x, y, z). Computed three independent ways that
+// agree: a Python URDF FK, an Eigen chain, and MuJoCo 2.2.2's mj_kinematics on TRS' so101_new_calib.xml.
 constexpr ReferenceRow kSo101Reference[] = {
     {0, 0, 0, 0, 0, 0.391361, -0.000009, 0.226470, 0.706900, 0.017206, 0.706894, 0.017214},
     {0.5, 0, 0, 0, 0, 0.348202, -0.169018, 0.226469, 0.689183, 0.191560, 0.680662, -0.158212},
@@ -295,7 +297,7 @@ TEST(ForwardKinematicsTest, So101IntermediateOriginsAtZero) {
   Data data(model);
   ForwardKinematics(model, data, Eigen::VectorXd::Zero(6));
   const auto origin = [&](const char* link) { return LinkTransform(model, data, model.FindLink(link)).translation(); };
-  // so101-model-and-metrics.md §1.7, "intermediate link origins at q=0".
+  // Intermediate link origins at q = 0, computed the same ways as the reference table.
   EXPECT_LT(MaxAbsDiff(origin("base_link"), Eigen::Vector3d::Zero()), kFkTolM);
   EXPECT_LT(MaxAbsDiff(origin("shoulder_link"), Eigen::Vector3d(0.038835, 0, 0.0624)), kReferenceTol);
   EXPECT_LT(MaxAbsDiff(origin("upper_arm_link"), Eigen::Vector3d(0.069235, -0.018278, 0.1166)), kReferenceTol);

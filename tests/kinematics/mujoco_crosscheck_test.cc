@@ -1,4 +1,5 @@
-// Cross-check of tb::kinematics against MuJoCo's own kinematics on the same URDF (design guide §3 lesson 3).
+// Cross-check of tb::kinematics against MuJoCo's own kinematics on the same URDF (one implementation checked
+// against another, as Pinocchio's unit tests do).
 //
 // MuJoCo parses the URDF itself (mj_loadXML), so this compares two independent URDF readers and two independent
 // kinematics implementations: body poses after mj_kinematics (xpos, xquat, xmat) and body Jacobians after

@@ -1,5 +1,6 @@
 // Graph composition, caching, optional inputs, connect-time checks and per-frame contracts. The scenarios follow
-// upstream's test_retargeter_composition.py and test_retargeter_timing.py (retargeting-behaviour.md §5.6, §5.9).
+// upstream's test_retargeter_composition.py and test_retargeter_timing.py
+// (NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/).
 
 #include "retarget/graph/graph.h"
 
@@ -208,7 +209,7 @@ TEST(GraphTest, OptionalInputs) {
 }
 
 TEST(GraphTest, NamedScalarGroupsMustAgreeOnNamesAndOrder) {
-  // Upstream's docs promise this check; its code accepts both of these (retargeting-behaviour.md §2.6).
+  // Upstream's docs promise this check (docs/source/references/retargeting/joint_space.rst); its code accepts both.
   class Named final : public Node {
    public:
     Named(std::string name, std::vector<std::string> in, std::vector<std::string> out) : Node(std::move(name)) {

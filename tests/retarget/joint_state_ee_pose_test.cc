@@ -1,5 +1,6 @@
-// JointStateRetargeter ee_pose mode: upstream's TestEePoseMode, TestEeClutch and the ee pipeline test
-// (retargeting-behaviour.md §5.1, cases 7-16 and 18), the extra cases listed there, and teleopbench's deviations:
+// JointStateRetargeter ee_pose mode: upstream's TestEePoseMode, TestEeClutch and test_ee_pipeline_action_width
+// (test_joint_state_retargeter.py in NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/),
+// further cases whose expected values come from running upstream's code, and teleopbench's deviations:
 // chain joints must be device joints, and with clutch a non-RUNNING frame holds the last engaged pose.
 
 #include <array>

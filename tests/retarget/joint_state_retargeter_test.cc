@@ -1,5 +1,6 @@
 // JointStateRetargeter joint mode: upstream's test_joint_state_retargeter.py joint-mode and pipeline scenarios
-// (retargeting-behaviour.md §5.1), the extra cases of §5.1, and teleopbench's stricter configuration checks.
+// (NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/), further cases whose expected values
+// come from running upstream's code, and teleopbench's stricter configuration checks.
 
 #include "retarget/nodes/joint_state_retargeter.h"
 
@@ -162,7 +163,8 @@ TEST(JointStateRetargeterTest, ConfigurationErrorsNameTheNodeAndJoint) {
               ThrowsMessage<Error>(HasSubstr("mode must be 'joint' or 'ee_pose', got 'pose'")));
 }
 
-// The documented connect-time name check that upstream's code does not perform (§2.6).
+// The connect-time name check that upstream's docs promise (docs/source/references/retargeting/joint_space.rst) and
+// its code does not perform.
 TEST(JointStateRetargeterTest, SourceJointNamesMustMatchDeviceJointsAtConnect) {
   for (const std::vector<std::string>& device_joints :
        {std::vector<std::string>{"b", "a"}, std::vector<std::string>{"x", "y"}}) {

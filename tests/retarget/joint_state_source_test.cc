@@ -1,5 +1,6 @@
-// JointStateSource: upstream's test_joint_state_source.py scenarios (retargeting-behaviour.md §5.2), with
-// teleopbench's decision for missing and invalid joints (the group goes absent so downstream holds).
+// JointStateSource: upstream's test_joint_state_source.py scenarios
+// (NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/), with teleopbench's decision for missing and
+// invalid joints (the group goes absent so downstream holds).
 
 #include "retarget/nodes/joint_state_source.h"
 
@@ -103,7 +104,8 @@ TEST(JointStateSourceTest, NoFrameGivesAbsentJoints) {
   EXPECT_EQ(graph.source().last_status(), JointStateSource::Status::kNoFrame);
 }
 
-// Upstream turns a missing joint into 0.0 (§5.2 case 5); teleopbench makes the whole group absent instead.
+// Upstream turns a missing joint into 0.0 (test_joint_state_source.py's missing-joint case); teleopbench makes the
+// whole group absent instead.
 TEST(JointStateSourceTest, MissingJointMakesTheGroupAbsentNotZero) {
   SourceGraph graph({"a", "missing"});
   JointStateFrame frame;

@@ -1,5 +1,6 @@
-// The rate-limiting safety harness: upstream's test_rate_limiter.py scenarios (retargeting-behaviour.md §5.5) and
-// teleopbench's additions (an absent output before the first valid frame, live-tuned limits, reset).
+// The rate-limiting safety harness: upstream's test_rate_limiter.py scenarios
+// (NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/) and teleopbench's additions (an absent
+// output before the first valid frame, live-tuned limits, reset).
 
 #include "retarget/nodes/rate_limiters.h"
 

@@ -1,5 +1,6 @@
-// TensorReorderer (retargeting-behaviour.md §3): mapping rules, the verified worked example, and teleopbench's
-// construction-time rejection of labels found in no input.
+// TensorReorderer (as upstream's, NVIDIA/IsaacTeleop@eb2cbd57:docs/source/references/retargeting/index.rst): mapping
+// rules, a worked example whose result was checked against upstream's code, and teleopbench's construction-time
+// rejection of labels found in no input.
 
 #include "retarget/nodes/tensor_reorderer.h"
 

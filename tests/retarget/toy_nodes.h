@@ -1,7 +1,8 @@
 #pragma once
 
-// Small nodes for graph tests, modelled on upstream's test_retargeter_composition.py toys (§5.6): each carries
-// one float in a group {"value"}.
+// Small nodes for graph tests, modelled on the toys of upstream's test_retargeter_composition.py
+// (NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/): each carries one float in a group
+// {"value"}.
 
 #include <string>
 #include <utility>

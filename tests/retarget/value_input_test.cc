@@ -1,4 +1,6 @@
-// ValueInput (retargeting-behaviour.md §1.3, §5.6): optional and required leaves, copy semantics.
+// ValueInput (upstream's ValueInput cases of test_retargeter_composition.py, in
+// NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/): optional and required leaves, copy
+// semantics.
 
 #include "retarget/nodes/value_input.h"
 

@@ -1,4 +1,5 @@
-// Recorder::Record() is on the closed loop's per-tick path, which must not allocate (design guide §6.2).
+// Recorder::Record() is on the closed loop's per-tick path, which must not allocate (like MuJoCo's step after
+// initialization).
 
 #include <array>
 #include <cmath>

@@ -93,7 +93,8 @@ TEST_F(ActionTest, TaskActionTracksAnEePoseOnTheFollower) {
   Data data(model);
   TaskAction action(model, {});
   action.Seed(data);
-  // A target from a known configuration: §1.7's "pan .3, lift -.4, elbow .6, wflex -.2, wroll 1.0" row.
+  // A target from a known configuration: the "pan .3, lift -.4, elbow .6, wflex -.2, wroll 1.0" row of the SO-101
+  // FK reference table (tests/kinematics/kinematics_test.cc).
   const std::vector<double> q_target = {0.3, -0.4, 0.6, -0.2, 1.0};
   DifferentialIk probe(model, {});
   const Pose X_WT = probe.SitePose(q_target);

@@ -1,6 +1,7 @@
 // The scenes: both load on MuJoCo 2.2.2 without warnings; the SO-101 follower's "ee" site equals our URDF
-// kinematics' gripper_frame_link; the gain presets set what §1.5 says; kp998 holds a static target; the ghost
-// leader follows the leader's joints and leaves the dynamics alone.
+// kinematics' gripper_frame_link; the gain presets set the actuator parameters of TRS' so101_new_calib.xml (before
+// and after PR #141) and MuJoCo Menagerie's robotstudio_so101; kp998 holds a static target; the ghost leader
+// follows the leader's joints and leaves the dynamics alone.
 
 #include <algorithm>
 #include <array>

@@ -1,0 +1,90 @@
+#include "sim/cli/stream_spec.h"
+
+#include "devices/feetech/calibration.h"
+#include "devices/feetech/emulated_leader.h"
+#include "devices/feetech/so101_leader.h"
+#include "devices/replay/csv_trace.h"
+#include "devices/replay/joint_trace.h"
+#include "devices/replay/trace_replay.h"
+#include "retarget/core/error.h"
+
+namespace tb::cli {
+namespace {
+
+bool EndsWith(std::string_view text, std::string_view suffix) {
+  return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
+}
+
+}  // namespace
+
+StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
+  StreamSpec spec;
+  const std::size_t colon = text.find(':');
+  const std::string_view kind = text.substr(0, colon);
+  const std::string_view argument = colon == std::string_view::npos ? std::string_view() : text.substr(colon + 1);
+  auto need_argument = [&](std::string_view what) {
+    TB_THROW_UNLESS(!argument.empty(), flag, " '", text, "': ", kind, ": needs ", what, "; expected ", kStreamSyntax);
+  };
+  if (kind == "synthetic") {
+    spec.kind = StreamKind::kSynthetic;
+    if (colon != std::string_view::npos) spec.profile = devices::ParseLeaderProfile(argument);
+  } else if (kind == "csv") {
+    need_argument("a file");
+    spec.kind = StreamKind::kCsv;
+    spec.path = std::string(argument);
+  } else if (kind == "mcap") {
+    need_argument("a file");
+    spec.kind = StreamKind::kMcap;
+    const std::size_t hash = argument.find('#');
+    spec.path = std::string(argument.substr(0, hash));
+    if (hash != std::string_view::npos) spec.topic = std::string(argument.substr(hash + 1));
+  } else if (kind == "so101") {
+    need_argument("a serial port");
+    spec.kind = StreamKind::kSo101;
+    spec.path = std::string(argument);
+  } else if (text == "emulated") {
+    spec.kind = StreamKind::kEmulated;
+  } else if (EndsWith(text, ".csv")) {
+    spec.kind = StreamKind::kCsv;
+    spec.path = std::string(text);
+  } else if (EndsWith(text, ".mcap")) {
+    spec.kind = StreamKind::kMcap;
+    spec.path = std::string(text);
+  } else {
+    TB_THROW(flag, " '", text, "': not a stream; expected ", kStreamSyntax);
+  }
+  return spec;
+}
+
+std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, const StreamOptions& options) {
+  switch (spec.kind) {
+    case StreamKind::kSynthetic: {
+      devices::ProfileLeaderConfig config = options.profile;
+      config.profile = spec.profile;
+      return std::make_unique<devices::ProfileLeader>(config);
+    }
+    case StreamKind::kCsv: {
+      devices::CsvTraceOptions csv;
+      csv.gripper_scale = options.gripper_scale;
+      return std::make_unique<devices::TraceReplay>(devices::LoadCsvTrace(spec.path, csv));
+    }
+    case StreamKind::kMcap:
+      return std::make_unique<devices::TraceReplay>(
+          devices::LoadMcapTrace(spec.path, devices::McapTraceOptions{.topic = spec.topic}));
+    case StreamKind::kSo101: {
+      feetech::So101LeaderConfig config;
+      config.port = spec.path;
+      if (!options.calibration.empty()) config.calibration = feetech::LoadCalibrationFile(options.calibration);
+      return std::make_unique<feetech::So101Leader>(config);
+    }
+    case StreamKind::kEmulated: {
+      // The real driver reading an in-process emulator over a pty: six servos following upstream's synthetic leader.
+      feetech::EmulatedSo101LeaderConfig config;
+      if (!options.calibration.empty()) config.leader.calibration = feetech::LoadCalibrationFile(options.calibration);
+      return std::make_unique<feetech::EmulatedSo101Leader>(config);
+    }
+  }
+  TB_THROW("MakeLeaderDevice(): unknown stream kind");
+}
+
+}  // namespace tb::cli

@@ -1,0 +1,54 @@
+#pragma once
+
+// One syntax for a leader stream, shared by `run --stream`, `record --device` and `convert`'s input:
+//
+//   synthetic[:PROFILE]   a devices::ProfileLeader (upstream, step, chirp, sweep; default upstream)
+//   csv:FILE              a CSV joint trace
+//   mcap:FILE[#TOPIC]     an MCAP joint trace (the topic: the only */joint_state one unless given)
+//   so101:PORT            the SO-101 leader on a serial port
+//   emulated              the real SO-101 driver on an in-process emulated bus (a pseudo-terminal)
+//   FILE.csv | FILE.mcap  a bare path, its extension saying which
+//
+// Anything else is an error naming the flag and this syntax: a file with another extension is not guessed at.
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "devices/leader_device.h"
+#include "devices/profile_leader.h"
+
+namespace tb::cli {
+
+enum class StreamKind { kSynthetic, kCsv, kMcap, kSo101, kEmulated };
+
+struct StreamSpec {
+  StreamKind kind = StreamKind::kSynthetic;
+  devices::LeaderProfile profile = devices::LeaderProfile::kUpstream;  ///< synthetic
+  std::string path;   ///< csv, mcap: the file; so101: the port
+  std::string topic;  ///< mcap: the topic after '#', or empty
+
+  bool is_file() const { return kind == StreamKind::kCsv || kind == StreamKind::kMcap; }
+};
+
+/// The syntax above, for messages and help.
+inline constexpr std::string_view kStreamSyntax =
+    "synthetic[:upstream|step|chirp|sweep], csv:FILE, mcap:FILE[#TOPIC], so101:PORT, emulated, or FILE.csv / "
+    "FILE.mcap";
+
+/// Parses `text`. @throws std::exception naming `flag` and the syntax when it is none of the forms above.
+StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag);
+
+/// How to make the device a spec names.
+struct StreamOptions {
+  double gripper_scale = 1.0;          ///< csv: multiplies the gripper column on import
+  std::string calibration;             ///< so101, emulated: a LeRobot calibration JSON, or empty
+  devices::ProfileLeaderConfig profile;  ///< synthetic: the rate, duration and centre (the profile is the spec's)
+};
+
+/// The leader device `spec` names, unopened. Trace files are loaded here, so a bad file fails before anything is
+/// written. @throws std::exception naming the file or the calibration on a read error.
+std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, const StreamOptions& options);
+
+}  // namespace tb::cli
