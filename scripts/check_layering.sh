@@ -5,6 +5,9 @@
 #
 # Rules:
 #   retarget/ and devices/: no MuJoCo (<mujoco/...>, "mujoco..."), no GL/GLES/EGL/OSMesa/GLFW, no "sim/...".
+#   sim/mujoco/ and sim/scoring/ (the leaves): of retarget/ only retarget/core/; no devices/; no sim/loop or sim/cli.
+#   sim/scoring/:           no MuJoCo, not even through sim/mujoco/.
+#   sim/:                   no GL (sim/loop and sim/cli compose everything else).
 #   retarget/:              no "devices/..." (devices sit beside the graph, not under it).
 #   devices/:               of retarget/ only retarget/core/ (so a device driver never drags in the graph,
 #                           nodes, pipeline files or kinematics).
@@ -23,6 +26,9 @@ readonly no_sim_or_gl="${inc}[<\"](mujoco|GL/|GLES[0-9]*/|EGL/|GLFW/|sim/)"
 readonly no_devices="${inc}[<\"]devices/"
 readonly any_retarget="${inc}[<\"]retarget/"
 readonly retarget_core="${inc}[<\"]retarget/core/"
+readonly gl="${inc}[<\"](GL/|GLES[0-9]*/|EGL/|GLFW/)"
+readonly mujoco_or_sim_mujoco="${inc}[<\"](mujoco|sim/mujoco/)"
+readonly sim_composers="${inc}[<\"]sim/(loop|cli)/"
 
 usage() {
   echo "usage: $0 ROOT | --self-test" >&2
@@ -67,6 +73,32 @@ check_tree() {
     # ERE has no negative look-ahead, so take every retarget/ include and drop the allowed retarget/core/ ones.
     hits+=$(grep_includes "$any_retarget" "${devices_files[@]}" | { grep -vE "^[^:]*:[0-9]*:${retarget_core#^}" || [ $? -eq 1 ]; } |
       sed 's/^\([^:]*:[0-9]*\):/\1: devices may include only retarget\/core: /')
+    hits+=$'\n'
+  fi
+  # sim/: its leaves mujoco/ and scoring/ include only retarget/core of the engine, no devices and no composer
+  # (loop/, cli/); scoring/ never MuJoCo; nothing in sim/ includes GL (rendering, when it lands, gets its own folder).
+  local sim_leaf_files=() scoring_files=() sim_files=()
+  if [ -d sim ]; then
+    mapfile -d '' sim_files < <(find sim -type f \( -name '*.h' -o -name '*.cc' \) -print0 | sort -z)
+    mapfile -d '' sim_leaf_files < <(find sim/mujoco sim/scoring -type f \( -name '*.h' -o -name '*.cc' \) -print0 2>/dev/null | sort -z)
+    mapfile -d '' scoring_files < <(find sim/scoring -type f \( -name '*.h' -o -name '*.cc' \) -print0 2>/dev/null | sort -z)
+    files+=("${sim_files[@]}")
+  fi
+  if [ ${#sim_leaf_files[@]} -gt 0 ]; then
+    hits+=$(grep_includes "$any_retarget" "${sim_leaf_files[@]}" | { grep -vE "^[^:]*:[0-9]*:${retarget_core#^}" || [ $? -eq 1 ]; } |
+      sed 's/^\([^:]*:[0-9]*\):/\1: sim\/mujoco and sim\/scoring may include only retarget\/core: /')
+    hits+=$'\n'
+    hits+=$(grep_includes "$no_devices" "${sim_leaf_files[@]}" | sed 's/^\([^:]*:[0-9]*\):/\1: a sim leaf includes devices: /')
+    hits+=$'\n'
+    hits+=$(grep_includes "$sim_composers" "${sim_leaf_files[@]}" | sed 's/^\([^:]*:[0-9]*\):/\1: a sim leaf includes sim\/loop or sim\/cli: /')
+    hits+=$'\n'
+  fi
+  if [ ${#scoring_files[@]} -gt 0 ]; then
+    hits+=$(grep_includes "$mujoco_or_sim_mujoco" "${scoring_files[@]}" | sed 's/^\([^:]*:[0-9]*\):/\1: sim\/scoring includes MuJoCo: /')
+    hits+=$'\n'
+  fi
+  if [ ${#sim_files[@]} -gt 0 ]; then
+    hits+=$(grep_includes "$gl" "${sim_files[@]}" | sed 's/^\([^:]*:[0-9]*\):/\1: GL include in sim: /')
     hits+=$'\n'
   fi
   # Drop the blank separators.
@@ -141,6 +173,20 @@ self_test() {
     'devices/bad.h=#include "retarget/pipeline/pipeline_file.h"' || failed=1
   self_test_case "every violation is listed" 1 "layering: FAILED (2 violation(s)" \
     'retarget/a.h=#include <mujoco/mujoco.h>' 'devices/b.h=#include "retarget/graph/graph.h"' || failed=1
+  local good_sim='sim/mujoco/m.cc=#include <mujoco/mujoco.h>\n#include "retarget/core/error.h"\n#include "sim/mujoco/model.h"'
+  local good_loop='sim/loop/l.cc=#include "devices/leader_device.h"\n#include "retarget/graph/graph.h"\n#include "sim/mujoco/model.h"'
+  self_test_case "sim: leaves on core, composers on anything" 0 "layering: ok (5 files checked)" \
+    "$good_core" "$good_dev" "$good_comment" "$good_sim" "$good_loop" || failed=1
+  self_test_case 'sim/mujoco "retarget/graph/..."' 1 "sim/mujoco/bad.cc:1: sim/mujoco and sim/scoring may include only" \
+    'sim/mujoco/bad.cc=#include "retarget/graph/graph.h"' || failed=1
+  self_test_case 'sim/scoring <mujoco/mujoco.h>' 1 "sim/scoring/bad.h:1: sim/scoring includes MuJoCo" \
+    'sim/scoring/bad.h=#include <mujoco/mujoco.h>' || failed=1
+  self_test_case 'sim/scoring "devices/..."' 1 "sim/scoring/bad.h:1: a sim leaf includes devices" \
+    'sim/scoring/bad.h=#include "devices/leader_device.h"' || failed=1
+  self_test_case 'sim/mujoco "sim/loop/..."' 1 "sim/mujoco/bad.h:1: a sim leaf includes sim/loop or sim/cli" \
+    'sim/mujoco/bad.h=#include "sim/loop/closed_loop.h"' || failed=1
+  self_test_case 'sim/loop <GL/osmesa.h>' 1 "sim/loop/bad.cc:1: GL include in sim" \
+    'sim/loop/bad.cc=#include <GL/osmesa.h>' || failed=1
 
   # A missing ROOT/retarget is a usage error, not a pass.
   local empty out rc=0

@@ -24,7 +24,11 @@ bash scripts/setup.sh
 banner "Release: configure + build teleopbench (build/)"
 # Only the CMAKE_BUILD_TYPE is given: cmake keeps the rest of an existing cache (e.g. test.sh's
 # TB_WARNINGS_AS_ERRORS=ON), so running this after scripts/test.sh does not flip options and rebuild everything.
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+# A build/ that a plain `cmake -S . -B build` made (Unix Makefiles) is reused with its own generator: cmake refuses
+# to switch generators in an existing build directory.
+generator=(-G Ninja)
+if [ -f build/CMakeCache.txt ]; then generator=(); fi
+cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release
 # The CLI target alone: the main job does not need the tests or benchmarks built.
 cmake --build build -j2 --target teleopbench
 teleopbench=$repo/build/sim/teleopbench

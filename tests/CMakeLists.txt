@@ -54,6 +54,8 @@ set_tests_properties(run_smoke PROPERTIES LABELS cli)
 
 # Layering: retarget/ and devices/ never include MuJoCo or GL; see scripts/check_layering.sh for every rule.
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})
+# The check checks itself: known-good and known-bad trees, so a rule that stopped matching cannot pass silently.
+add_test(NAME layering_self_test COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh --self-test)
 
 add_subdirectory(kinematics)
 add_subdirectory(loop)
