@@ -882,19 +882,27 @@ TEST(ParameterStateThreadTest, ValuesSeenByTheComputeThreadChangeOnlyAtSync) {
   state.Add(ParameterSpec::Float("b", "", 0.0), [&b](const ParameterValue& value) { b = std::get<double>(value); });
 
   constexpr int kWrites = 2000;
+  // The writer waits for a new frame after every kBurst writes: the two threads overlap for the whole run, however
+  // the scheduler places them, so the checks below are made on frames that raced with writes (not vacuously).
+  constexpr int kBurst = 50;
   std::atomic<bool> writer_done{false};
   std::atomic<bool> first_frame_started{false};
+  std::atomic<int> frames_started{0};
   std::thread writer([&] {
-    // Start writing only once the compute loop runs, so the two overlap even when this thread is fast.
     while (!first_frame_started.load()) std::this_thread::yield();
     for (int i = 1; i <= kWrites; ++i) {
       const double v = i;
       state.Set({{"a", v}, {"b", -v}});  // one batch: a frame sees both halves of it or neither
+      if (i % kBurst == 0) {
+        const int seen = frames_started.load();
+        while (frames_started.load() == seen) std::this_thread::yield();
+      }
     }
     writer_done.store(true);
   });
 
   int frames = 0;
+  int frames_with_new_values = 0;
   int changed_within_frame = 0;
   int inconsistent_frames = 0;
   int went_backwards = 0;
@@ -902,7 +910,9 @@ TEST(ParameterStateThreadTest, ValuesSeenByTheComputeThreadChangeOnlyAtSync) {
   do {
     state.Sync();  // frame start
     ++frames;
+    frames_started.fetch_add(1);
     first_frame_started.store(true);
+    if (a != previous_a) ++frames_with_new_values;
     const double a_at_start = a;
     const double b_at_start = b;
     // "Work" during which the writer keeps setting values.
@@ -913,7 +923,9 @@ TEST(ParameterStateThreadTest, ValuesSeenByTheComputeThreadChangeOnlyAtSync) {
     previous_a = a;
   } while (!writer_done.load());
   writer.join();
-  EXPECT_GT(frames, 0);
+  // At least one frame per burst, and the frames saw the values move: the checks ran on racing frames.
+  EXPECT_GE(frames, kWrites / kBurst);
+  EXPECT_GE(frames_with_new_values, kWrites / kBurst - 1);
   EXPECT_EQ(changed_within_frame, 0);
   EXPECT_EQ(inconsistent_frames, 0);
   EXPECT_EQ(went_backwards, 0);
