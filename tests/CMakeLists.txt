@@ -33,8 +33,8 @@ tb_add_test(allocation_tests
 
 tb_add_test(pipeline_tests
   SOURCES
-    retarget/frames_jsonl_test.cc
-    retarget/pipeline_file_test.cc
+    pipeline/frames_jsonl_test.cc
+    pipeline/pipeline_file_test.cc
   LIBS tb::pipeline
   LABELS pipeline)
 

@@ -14,6 +14,12 @@ add_test(NAME device_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/device_cli_test.sh $<TARGET_FILE:teleopbench>)
 set_tests_properties(device_cli PROPERTIES LABELS "devices;cli" TIMEOUT 30)
 
+# The device layer's own parts: the synthetic leader.
+tb_add_test(device_tests
+  SOURCES profile_leader_test.cc
+  LIBS tb::devices
+  LABELS devices)
+
 # Its own executable: it links the allocation counter, which replaces operator new.
 tb_add_test(feetech_allocation_tests
   SOURCES so101_allocation_test.cc
