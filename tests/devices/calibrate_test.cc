@@ -70,7 +70,10 @@ TEST(CalibrationJsonTest, ErrorsNameTheFileAndMotor) {
 
 TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
   ScratchDir dir;
-  EmulatedBusConfig bus_config;  // the synthetic leader, in wall time: joints sweep +-0.6 rad once a second
+  // The synthetic leader on the emulator's own clock: each SYNC READ of the positions sees the next 90 Hz frame, so
+  // the sweep covers whole cycles however slowly a loaded machine reads (no wall-clock timing in this test).
+  EmulatedBusConfig bus_config;
+  bus_config.step_per_sync_read = true;
   auto emulator = StartEmulator(dir, bus_config);
 
   SerialPort port(SerialPortConfig{emulator->link_path()});
@@ -78,14 +81,13 @@ TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
   CalibrationUser user;
   int prompts = 0;
   user.wait_until_ready = [&](std::string_view) { ++prompts; };
-  auto sweep_start = std::chrono::steady_clock::now();
-  user.begin_sweep = [&](std::string_view) {
-    ++prompts;
-    sweep_start = std::chrono::steady_clock::now();
-  };
-  user.sweep_done = [&] { return std::chrono::steady_clock::now() - sweep_start > std::chrono::milliseconds(1100); };
+  user.begin_sweep = [&](std::string_view) { ++prompts; };
+  // 95 reads: more than one 90-frame cycle of the synthetic leader, so every joint reaches both extremes.
+  constexpr int kSweepReads = 95;
+  int sweep_reads = 0;
+  user.sweep_done = [&] { return ++sweep_reads >= kSweepReads; };
   std::ostringstream log;
-  const Calibration calibration = RunCalibrationFlow(bus, CalibrationFlowConfig{}, user, log);
+  const Calibration calibration = RunCalibrationFlow(bus, CalibrationFlowConfig{.sweep_interval_ms = 0}, user, log);
   EXPECT_EQ(prompts, 2);
   ASSERT_EQ(calibration.motors.size(), 6u);
   for (std::size_t i = 0; i < 6; ++i) {
@@ -129,7 +131,6 @@ TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
     }
     EXPECT_GE(frame.joints[5].position, 0.0);
     EXPECT_LE(frame.joints[5].position, 1.0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   EXPECT_GT(max_abs, 0.3);  // it moved, and zero is the middle of the swept range
 }

@@ -32,6 +32,9 @@ constexpr double kTickRad = 2.0 * std::numbers::pi / kTicksPerTurn;
 // Generous: these machines are shared and loaded, and a reply that misses its deadline turns into a retry. Only
 // the silent-servo test waits for it on every read.
 constexpr int kFastTimeoutUs = 20000;
+// For the tests that assert no timeout at all: a reply is never late by this much, even on a loaded CI machine, and
+// nothing waits for it unless a reply is lost.
+constexpr int kNoFaultTimeoutUs = 250000;
 
 So101LeaderConfig LeaderConfig(const std::string& port) {
   So101LeaderConfig config;
@@ -91,7 +94,9 @@ TEST(So101LeaderTest, PositionsMatchTheTraceWithinOneTick) {
   auto emulator = StartEmulator(dir, bus_config);
   EXPECT_EQ(emulator->torque_enable(1), 1);
 
-  So101Leader leader(LeaderConfig(emulator->link_path()));
+  So101LeaderConfig config = LeaderConfig(emulator->link_path());
+  config.timing.reply_timeout_us = kNoFaultTimeoutUs;  // the test asserts that no reply timed out
+  So101Leader leader(config);
   leader.Open();
   leader.Activate();
   for (std::uint8_t id = 1; id <= 6; ++id) EXPECT_EQ(emulator->torque_enable(id), 0) << "servo " << int{id};
