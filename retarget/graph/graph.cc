@@ -4,6 +4,7 @@
 #include <map>
 
 #include "retarget/core/error.h"
+#include "retarget/graph/parameter_state.h"
 
 namespace tb::retarget {
 

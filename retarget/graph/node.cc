@@ -1,5 +1,7 @@
 #include "retarget/graph/node.h"
 
+#include "retarget/graph/parameter_state.h"
+
 #include <utility>
 
 #include "retarget/core/error.h"
@@ -49,6 +51,8 @@ std::size_t Node::AddOutput(std::string name, GroupType type, bool optional) {
   outputs_.push_back(PortSpec{std::move(name), std::move(type), optional});
   return outputs_.size() - 1;
 }
+
+Node::~Node() = default;
 
 ParameterState& Node::parameters() {
   if (!parameters_) parameters_ = std::make_unique<ParameterState>(name_);

@@ -12,10 +12,11 @@
 
 #include "retarget/graph/compute_context.h"
 #include "retarget/graph/group_buffer.h"
-#include "retarget/graph/parameter_state.h"
 #include "retarget/graph/tensor_types.h"
 
 namespace tb::retarget {
+
+class ParameterState;  // retarget/graph/parameter_state.h: only the nodes that have parameters include it
 
 /// The input groups of one Compute call, indexed like Node::inputs(). An unconnected optional input is an absent
 /// group.
@@ -57,7 +58,7 @@ struct DeviceJointAffine {
 /// inputs, NaNs: hold or emit absent instead), and must honour context.reset.
 class Node {
  public:
-  virtual ~Node() = default;
+  virtual ~Node();
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
 

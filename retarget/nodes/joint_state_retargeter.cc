@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "retarget/core/error.h"
+#include "retarget/graph/parameter_state.h"
 #include "retarget/graph/standard_groups.h"
 
 namespace tb::retarget {

@@ -15,6 +15,7 @@
 #include <benchmark/benchmark.h>
 
 #include "retarget/graph/graph.h"
+#include "retarget/graph/parameter_state.h"
 #include "retarget/nodes/so101_pipelines.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "tests/bench/bench_support.h"

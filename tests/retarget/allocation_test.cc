@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "retarget/graph/graph.h"
+#include "retarget/graph/parameter_state.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/joint_state_source.h"
 #include "retarget/nodes/rate_limiters.h"

@@ -14,6 +14,7 @@
 #include "retarget/core/error.h"
 #include "retarget/core/pose.h"
 #include "retarget/graph/graph.h"
+#include "retarget/graph/parameter_state.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/tensor_reorderer.h"
 

@@ -2,6 +2,7 @@
 // (NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/), further cases whose expected values
 // come from running upstream's code, and teleopbench's stricter configuration checks.
 
+#include "retarget/graph/parameter_state.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 
 #include <gmock/gmock.h>

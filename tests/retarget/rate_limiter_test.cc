@@ -2,6 +2,7 @@
 // (NVIDIA/IsaacTeleop@eb2cbd57:src/core/retargeting_engine_tests/python/) and teleopbench's additions (an absent
 // output before the first valid frame, live-tuned limits, reset).
 
+#include "retarget/graph/parameter_state.h"
 #include "retarget/nodes/rate_limiters.h"
 
 #include <cmath>

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "retarget/graph/node.h"
+#include "retarget/graph/parameter_state.h"
 
 namespace tb::retarget::testing {
 
