@@ -67,6 +67,18 @@ struct ClosedLoop::Ghost {
 ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, retarget::Graph& graph,
                        const sim::Model& model)
     : config_(std::move(config)), device_(device), graph_(graph), model_(model), data_(model) {
+  CheckConfig();
+  ResolveGraphEnds();
+  ResolveLeaderJoints();
+  ResolveScoredJoints();
+  ResolveLeaderReferences();
+  MakeGhost();
+  MakeLinks();
+  SizeRunBuffers();
+}
+
+// The rates and windows, and the initial pose against the scene.
+void ClosedLoop::CheckConfig() {
   TB_THROW_UNLESS(std::isfinite(config_.control_rate_hz) && config_.control_rate_hz > 0,
                   "ClosedLoop(): control_rate_hz must be > 0, got ", config_.control_rate_hz);
   TB_THROW_UNLESS(std::isfinite(config_.duration_s) && config_.duration_s > 0,
@@ -82,7 +94,10 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
                         ? config_.substeps
                         : std::max(1, static_cast<int>(std::lround(1.0 / config_.control_rate_hz / model_.timestep())));
 
-  // The graph's ends: the device leaf and the action.
+}
+
+// The graph's ends: the device leaf, the action output, its labels and the action adapter.
+void ClosedLoop::ResolveGraphEnds() {
   leaf_ = graph_.FindLeafInput(config_.leader_node, config_.leader_input);
   action_id_ = graph_.FindOutput(config_.action_output);
   const retarget::GroupType& action_type = graph_.output(action_id_).type();
@@ -90,7 +105,7 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
                       action_type.slot(0).dtype() == retarget::DType::kFloat32 && action_type.slot(0).shape().size() == 1,
                   "ClosedLoop(): graph output '", config_.action_output, "' must be one 1-D float32 array (a ",
                   "TensorReorderer's output), got ", action_type.Describe());
-  const std::size_t action_size = static_cast<std::size_t>(action_type.slot(0).num_elements());
+  action_size_ = static_cast<std::size_t>(action_type.slot(0).num_elements());
 
   action_labels_ = config_.action_labels;
   if (action_labels_.empty()) {
@@ -101,18 +116,21 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
   if (config_.action_mode == ActionMode::kJoint) {
     TB_THROW_UNLESS(!action_labels_.empty(), "ClosedLoop(): joint mode needs the action's labels; graph output '",
                     config_.action_output, "' has no element labels (a TensorReorderer's has), so give them explicitly");
-    TB_THROW_UNLESS(action_labels_.size() == action_size, "ClosedLoop(): graph output '", config_.action_output,
-                    "' has ", action_size, " values but ", action_labels_.size(), " labels ",
+    TB_THROW_UNLESS(action_labels_.size() == action_size_, "ClosedLoop(): graph output '", config_.action_output,
+                    "' has ", action_size_, " values but ", action_labels_.size(), " labels ",
                     FormatNameList(action_labels_));
     joint_action_.emplace(model_, action_labels_);  // throws listing both sides if a label has no actuator
   } else {
     task_action_.emplace(model_, config_.task);
-    TB_THROW_UNLESS(task_action_->action_size() == action_size, "ClosedLoop(): task mode expects graph output '",
+    TB_THROW_UNLESS(task_action_->action_size() == action_size_, "ClosedLoop(): task mode expects graph output '",
                     config_.action_output, "' to hold ", task_action_->action_size(),
-                    " values [x, y, z, qx, qy, qz, qw, gripper], got ", action_size);
+                    " values [x, y, z, qx, qy, qz, qw, gripper], got ", action_size_);
   }
 
-  // The leader's joints: the graph's JointStateSource names, in its order (what the device link carries).
+}
+
+// The leader's joints: the graph's JointStateSource names, in its order (what the device link carries).
+void ClosedLoop::ResolveLeaderJoints() {
   const retarget::Node& source = graph_.FindNode(config_.leader_node);
   for (const retarget::PortSpec& output : source.outputs()) {
     if (output.type.has_named_slots()) leader_joints_ = output.type.SlotNames();
@@ -120,7 +138,10 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
   TB_THROW_UNLESS(!leader_joints_.empty(), "ClosedLoop(): leaf node '", config_.leader_node,
                   "' has no named joint output; expected a JointStateSource");
 
-  // Scored joints: every actuated follower joint that the action drives.
+}
+
+// Scored joints: every actuated follower joint that the action drives; and the end-effector chain.
+void ClosedLoop::ResolveScoredJoints() {
   const sim::ActuatorMap actuators(model_);
   for (const sim::JointActuator& actuator : actuators.actuators()) {
     const bool driven = config_.action_mode == ActionMode::kJoint
@@ -136,13 +157,16 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
     upper_.push_back(actuator.joint_upper);
     stats_.limits.push_back(JointLimitStats{.joint = actuator.joint_name});
   }
-  ResolveLeaderReferences();
   for (std::size_t i = 0; i < site_->num_joints(); ++i) {
     chain_scored_.push_back(static_cast<int>(IndexIn(scored_joints_, site_->joint_names()[i])));
     chain_qpos_.push_back(site_->qpos_addresses()[i]);
   }
   contacts_ = std::make_unique<sim::WorldContactCounter>(model_, site_->joint_names().front());
 
+}
+
+// The ghost leader, when asked for and the scene has one.
+void ClosedLoop::MakeGhost() {
   if (config_.pose_ghost && model_.FindId("body", "ghost_base_link")) {
     std::vector<std::string> ghost_joints;
     std::vector<int> leader_index;
@@ -157,13 +181,20 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
                                            std::vector<double>(n, 0.0)});
   }
 
-  // The links are made per run (Run); made here once too, so a bad fault config fails at construction.
-  actuator_link_channels_ = action_labels_.empty() ? std::vector<std::string>(action_size, "") : action_labels_;
+}
+
+// The fault links: made per run (Run); made here once too, so a bad fault config fails at construction.
+void ClosedLoop::MakeLinks() {
+  actuator_link_channels_ = action_labels_.empty() ? std::vector<std::string>(action_size_, "") : action_labels_;
   device_link_ = std::make_unique<FaultyLink>(config_.device_faults, leader_joints_,
                                               LinkCapacity(config_.device_faults, 1000.0));
   actuator_link_ = std::make_unique<FaultyLink>(config_.actuator_faults, actuator_link_channels_,
                                                 LinkCapacity(config_.actuator_faults, config_.control_rate_hz));
 
+}
+
+// Everything a tick writes, sized once for the whole run: nothing allocates per tick.
+void ClosedLoop::SizeRunBuffers() {
   const std::int64_t ticks = static_cast<std::int64_t>(std::floor(config_.duration_s * config_.control_rate_hz)) + 1;
   const bool any_leader = std::any_of(leader_omitted_.begin(), leader_omitted_.end(),
                                       [](const std::string& why) { return why.empty(); });
@@ -189,10 +220,10 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, r
   leader_valid_.assign(leader_joints_.size(), 0);
   link_values_.assign(leader_joints_.size(), 0.0);
   link_valid_.assign(leader_joints_.size(), 1);
-  action_values_.assign(action_size, 0.0);
-  applied_action_.assign(action_size, 0.0);
-  action_valid_.assign(action_size, 1);
-  action_excess_.assign(action_size, 0.0);
+  action_values_.assign(action_size_, 0.0);
+  applied_action_.assign(action_size_, 0.0);
+  action_valid_.assign(action_size_, 1);
+  action_excess_.assign(action_size_, 0.0);
   command_.assign(scored_joints_.size(), 0.0);
   follower_.assign(scored_joints_.size(), 0.0);
   leader_scored_.assign(scored_joints_.size(), 0.0);

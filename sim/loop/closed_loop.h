@@ -148,8 +148,17 @@ class ClosedLoop {
   const std::vector<std::string>& action_labels() const { return action_labels_; }
 
  private:
-  void Tick(std::int64_t t_ns);
+  // Construction, step by step.
+  void CheckConfig();
+  void ResolveGraphEnds();
+  void ResolveLeaderJoints();
+  void ResolveScoredJoints();
   void ResolveLeaderReferences();
+  void MakeGhost();
+  void MakeLinks();
+  void SizeRunBuffers();
+
+  void Tick(std::int64_t t_ns);
   void PlaceAtLeader();
   void PlaceAtFirstCommand(std::span<const double> action);
   void RecordTick(std::int64_t t_ns);
@@ -162,6 +171,7 @@ class ClosedLoop {
   retarget::LeafInputId leaf_;
   retarget::GraphOutputId action_id_;
   std::vector<std::string> action_labels_;
+  std::size_t action_size_ = 0;  // values in the action output
   std::optional<sim::JointAction> joint_action_;
   std::optional<sim::TaskAction> task_action_;
   std::unique_ptr<sim::DifferentialIk> site_;  // the end-effector site's kinematics, for scoring (joint mode too)
