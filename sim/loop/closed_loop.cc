@@ -93,7 +93,6 @@ void ClosedLoop::CheckConfig() {
   stats_.substeps = config_.substeps > 0
                         ? config_.substeps
                         : std::max(1, static_cast<int>(std::lround(1.0 / config_.control_rate_hz / model_.timestep())));
-
 }
 
 // The graph's ends: the device leaf, the action output, its labels and the action adapter.
@@ -126,7 +125,6 @@ void ClosedLoop::ResolveGraphEnds() {
                     config_.action_output, "' to hold ", task_action_->action_size(),
                     " values [x, y, z, qx, qy, qz, qw, gripper], got ", action_size_);
   }
-
 }
 
 // The leader's joints: the graph's JointStateSource names, in its order (what the device link carries).
@@ -137,7 +135,6 @@ void ClosedLoop::ResolveLeaderJoints() {
   }
   TB_THROW_UNLESS(!leader_joints_.empty(), "ClosedLoop(): leaf node '", config_.leader_node,
                   "' has no named joint output; expected a JointStateSource");
-
 }
 
 // Scored joints: every actuated follower joint that the action drives; and the end-effector chain.
@@ -162,7 +159,6 @@ void ClosedLoop::ResolveScoredJoints() {
     chain_qpos_.push_back(site_->qpos_addresses()[i]);
   }
   contacts_ = std::make_unique<sim::WorldContactCounter>(model_, site_->joint_names().front());
-
 }
 
 // The ghost leader, when asked for and the scene has one.
@@ -180,7 +176,6 @@ void ClosedLoop::MakeGhost() {
     ghost_ = std::make_unique<Ghost>(Ghost{sim::GhostPoser(model_, std::move(ghost_joints)), std::move(leader_index),
                                            std::vector<double>(n, 0.0)});
   }
-
 }
 
 // The fault links: made per run (Run); made here once too, so a bad fault config fails at construction.
@@ -190,7 +185,6 @@ void ClosedLoop::MakeLinks() {
                                               LinkCapacity(config_.device_faults, 1000.0));
   actuator_link_ = std::make_unique<FaultyLink>(config_.actuator_faults, actuator_link_channels_,
                                                 LinkCapacity(config_.actuator_faults, config_.control_rate_hz));
-
 }
 
 // Everything a tick writes, sized once for the whole run: nothing allocates per tick.
