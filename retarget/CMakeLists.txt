@@ -29,7 +29,8 @@ tb_configure_target(tb_retarget)
 
 # tb::pipeline -- declarative pipeline files (YAML or JSON) and the JSON-lines frame format of `teleopbench retarget`.
 add_library(tb_pipeline
-  pipeline/frames_jsonl.cc
+  pipeline/frames_reader.cc
+  pipeline/frames_writer.cc
   pipeline/node_registry.cc
   pipeline/pipeline_file.cc
 )

@@ -41,6 +41,12 @@
 
 namespace tb::pipeline {
 
+/// JSON has no NaN or infinity: these strings stand for them in both directions (reader: frames_reader.cc, writer:
+/// frames_writer.cc).
+inline constexpr std::string_view kNaN = "NaN";
+inline constexpr std::string_view kInfinity = "Infinity";
+inline constexpr std::string_view kNegativeInfinity = "-Infinity";
+
 /// Fills a graph's leaf inputs from input lines.
 class FrameReader {
  public:
