@@ -233,37 +233,46 @@ void McapReader::ParseChunk(std::uint64_t offset, std::span<const std::uint8_t> 
                      uncompressed_size, messages_.size() - messages_before});
 }
 
-void McapReader::Parse(const McapReadOptions& options) {
-  const std::size_t size = bytes_.size();
-  if (size < kMagic.size() || !std::equal(kMagic.begin(), kMagic.end(), bytes_.begin())) {
-    Fail(0, size < kMagic.size() ? "file is " + std::to_string(size) + " bytes, shorter than the MCAP magic"
-                                 : std::string("not an MCAP file (bad magic)"));
-  }
-  // A file whose last 37 bytes are a Footer and the magic is complete: anything running past its end is
-  // corruption. Without that trailer the file was cut short (e.g. a killed recording) and may be recovered.
-  const bool has_trailer = size >= kMagic.size() * 2 + kFooterRecordSize &&
-                           std::equal(kMagic.begin(), kMagic.end(), bytes_.end() - kMagic.size()) &&
-                           bytes_[size - kMagic.size() - kFooterRecordSize] ==
-                               static_cast<std::uint8_t>(Opcode::kFooter) &&
-                           ReadU64(bytes_, size - kMagic.size() - kFooterRecordSize + 1) == 20;
-  auto truncated = [&](std::size_t at, const std::string& what) {
-    recovery_note_ = "file ends at byte offset " + std::to_string(size) + " " + what + "; kept " +
-                     std::to_string(messages_.size()) + " messages in " + std::to_string(chunks_.size()) +
-                     " complete chunks";
-    if (!options.allow_recovery) Fail(at, "truncated: " + recovery_note_);
-    recovered_ = true;
-  };
-
-  std::size_t offset = kMagic.size();
+// What Parse carries from record to record.
+struct McapReader::ParseState {
   bool seen_header = false;
   bool in_summary = false;
   std::size_t summary_start = 0;
   std::size_t statistics_offset = 0;
   std::vector<std::uint64_t> chunk_index_offsets;
+};
+
+// A file whose last 37 bytes are a Footer and the magic is complete: anything running past its end is corruption.
+// Without that trailer the file was cut short (e.g. a killed recording) and may be recovered.
+bool McapReader::CheckMagicAndTrailer() const {
+  const std::size_t size = bytes_.size();
+  if (size < kMagic.size() || !std::equal(kMagic.begin(), kMagic.end(), bytes_.begin())) {
+    Fail(0, size < kMagic.size() ? "file is " + std::to_string(size) + " bytes, shorter than the MCAP magic"
+                                 : std::string("not an MCAP file (bad magic)"));
+  }
+  return size >= kMagic.size() * 2 + kFooterRecordSize &&
+         std::equal(kMagic.begin(), kMagic.end(), bytes_.end() - kMagic.size()) &&
+         bytes_[size - kMagic.size() - kFooterRecordSize] == static_cast<std::uint8_t>(Opcode::kFooter) &&
+         ReadU64(bytes_, size - kMagic.size() - kFooterRecordSize + 1) == 20;
+}
+
+void McapReader::Truncated(std::size_t at, const std::string& what, const McapReadOptions& options) {
+  recovery_note_ = "file ends at byte offset " + std::to_string(bytes_.size()) + " " + what + "; kept " +
+                   std::to_string(messages_.size()) + " messages in " + std::to_string(chunks_.size()) +
+                   " complete chunks";
+  if (!options.allow_recovery) Fail(at, "truncated: " + recovery_note_);
+  recovered_ = true;
+}
+
+void McapReader::Parse(const McapReadOptions& options) {
+  const std::size_t size = bytes_.size();
+  const bool has_trailer = CheckMagicAndTrailer();
+  ParseState state;
+  std::size_t offset = kMagic.size();
   while (true) {
-    if (offset == size) return truncated(offset, "without a Footer (no summary)");
+    if (offset == size) return Truncated(offset, "without a Footer (no summary)", options);
     if (size - offset < kRecordPrefixSize) {
-      return truncated(offset, "inside a record prefix at byte offset " + std::to_string(offset));
+      return Truncated(offset, "inside a record prefix at byte offset " + std::to_string(offset), options);
     }
     const std::uint8_t opcode = bytes_[offset];
     const std::uint64_t length = ReadU64(bytes_, offset + 1);
@@ -272,83 +281,25 @@ void McapReader::Parse(const McapReadOptions& options) {
         Fail(offset, RecordName(opcode) + " record of " + std::to_string(length) +
                          " bytes runs past the end of the file");
       }
-      return truncated(offset, "inside a " + RecordName(opcode) + " record that starts at byte offset " +
-                                   std::to_string(offset));
+      return Truncated(offset, "inside a " + RecordName(opcode) + " record that starts at byte offset " +
+                                   std::to_string(offset), options);
     }
     const auto content = std::span<const std::uint8_t>(bytes_).subspan(offset + kRecordPrefixSize,
                                                                        static_cast<std::size_t>(length));
-    Cursor cursor(content);
+    const std::size_t end = offset + kRecordPrefixSize + static_cast<std::size_t>(length);
     const Opcode op = static_cast<Opcode>(opcode);
-    if (!seen_header) {
-      if (op != Opcode::kHeader) Fail(offset, "expected a Header record, found " + RecordName(opcode));
-      std::string_view profile;
-      std::string_view library;
-      if (!cursor.GetString(profile) || !cursor.GetString(library)) Fail(offset, "malformed Header record");
-      profile_ = profile;
-      library_ = library;
-      seen_header = true;
-      offset += kRecordPrefixSize + static_cast<std::size_t>(length);
+    if (!state.seen_header) {
+      ParseHeader(offset, opcode, content);
+      state.seen_header = true;
+      offset = end;
       continue;
     }
-    const bool summary_record = op == Opcode::kStatistics || op == Opcode::kChunkIndex ||
-                                op == Opcode::kAttachmentIndex || op == Opcode::kMetadataIndex ||
-                                op == Opcode::kSummaryOffset;
-    const bool data_record = op == Opcode::kMessage || op == Opcode::kChunk || op == Opcode::kMessageIndex ||
-                             op == Opcode::kAttachment || op == Opcode::kMetadata;
-    if (summary_record && !in_summary) Fail(offset, RecordName(opcode) + " record before DataEnd");
-    if (data_record && in_summary) Fail(offset, RecordName(opcode) + " record in the summary section");
-    if (in_summary && op != Opcode::kFooter) has_summary_ = true;
+    CheckSection(offset, opcode, state);
     switch (op) {
       case Opcode::kHeader:
         Fail(offset, "a second Header record");
-      case Opcode::kFooter: {
-        std::uint64_t footer_summary_start = 0;
-        std::uint64_t summary_offset_start = 0;
-        std::uint32_t summary_crc = 0;
-        if (!cursor.Get(footer_summary_start) || !cursor.Get(summary_offset_start) || !cursor.Get(summary_crc)) {
-          Fail(offset, "malformed Footer record");
-        }
-        if (footer_summary_start != 0 && (!in_summary || footer_summary_start != summary_start)) {
-          Fail(offset, "Footer summary_start " + std::to_string(footer_summary_start) +
-                           " does not point just after DataEnd");
-        }
-        if (footer_summary_start != 0 && summary_crc != 0) {
-          const std::uint32_t computed = ComputeCrc32(std::span<const std::uint8_t>(bytes_).subspan(
-              summary_start, offset + kRecordPrefixSize + 16 - summary_start));
-          if (computed != summary_crc) {
-            Fail(summary_start, "summary CRC mismatch (stored " + Hex32(summary_crc) + ", computed " +
-                                    Hex32(computed) + ")");
-          }
-        }
-        const std::size_t end = offset + kRecordPrefixSize + static_cast<std::size_t>(length);
-        if (size - end < kMagic.size()) return truncated(end, "before the trailing magic");
-        if (!std::equal(kMagic.begin(), kMagic.end(), bytes_.begin() + static_cast<std::ptrdiff_t>(end))) {
-          Fail(end, "bad trailing magic");
-        }
-        if (end + kMagic.size() != size) {
-          Fail(end + kMagic.size(), std::to_string(size - end - kMagic.size()) +
-                                        " bytes after the Footer and trailing magic");
-        }
-        if (statistics_) {
-          if (statistics_->message_count != messages_.size()) {
-            Fail(statistics_offset, "Statistics count " + std::to_string(statistics_->message_count) +
-                                        " messages, the file holds " + std::to_string(messages_.size()));
-          }
-          if (statistics_->chunk_count != chunks_.size()) {
-            Fail(statistics_offset, "Statistics count " + std::to_string(statistics_->chunk_count) +
-                                        " chunks, the file holds " + std::to_string(chunks_.size()));
-          }
-        }
-        for (const std::uint64_t chunk_offset : chunk_index_offsets) {
-          const bool found = std::any_of(chunks_.begin(), chunks_.end(),
-                                         [&](const McapChunkInfo& chunk) { return chunk.offset == chunk_offset; });
-          if (!found) {
-            Fail(summary_start, "a ChunkIndex points at byte offset " + std::to_string(chunk_offset) +
-                                    ", where there is no Chunk");
-          }
-        }
-        return;
-      }
+      case Opcode::kFooter:
+        return ParseFooter(offset, end, content, state, options);
       case Opcode::kSchema:
         AddSchemaRecord(offset, content, "");
         break;
@@ -362,6 +313,7 @@ void McapReader::Parse(const McapReadOptions& options) {
         ParseChunk(offset, content);
         break;
       case Opcode::kMessageIndex: {
+        Cursor cursor(content);
         std::uint16_t channel_id = 0;
         std::span<const std::uint8_t> entries;
         if (!cursor.Get(channel_id) || !cursor.GetPrefixed<std::uint32_t>(entries) || entries.size() % 16 != 0) {
@@ -369,50 +321,21 @@ void McapReader::Parse(const McapReadOptions& options) {
         }
         break;
       }
-      case Opcode::kDataEnd: {
-        std::uint32_t crc = 0;
-        if (!cursor.Get(crc)) Fail(offset, "malformed DataEnd record");
-        if (crc != 0) {
-          const std::uint32_t computed = ComputeCrc32(std::span<const std::uint8_t>(bytes_).first(offset));
-          if (computed != crc) {
-            Fail(offset, "data section CRC mismatch (stored " + Hex32(crc) + ", computed " + Hex32(computed) + ")");
-          }
-        }
-        in_summary = true;
-        summary_start = offset + kRecordPrefixSize + static_cast<std::size_t>(length);
+      case Opcode::kDataEnd:
+        ParseDataEnd(offset, end, content, state);
         break;
-      }
-      case Opcode::kStatistics: {
-        if (statistics_) Fail(offset, "a second Statistics record");
-        McapStatistics stats;
-        std::span<const std::uint8_t> counts;
-        if (!cursor.Get(stats.message_count) || !cursor.Get(stats.schema_count) || !cursor.Get(stats.channel_count) ||
-            !cursor.Get(stats.attachment_count) || !cursor.Get(stats.metadata_count) ||
-            !cursor.Get(stats.chunk_count) || !cursor.Get(stats.message_start_time) ||
-            !cursor.Get(stats.message_end_time) || !cursor.GetPrefixed<std::uint32_t>(counts) ||
-            counts.size() % 10 != 0) {
-          Fail(offset, "malformed Statistics record");
-        }
-        Cursor entries(counts);
-        while (entries.remaining() > 0) {
-          std::uint16_t channel = 0;
-          std::uint64_t count = 0;
-          entries.Get(channel);
-          entries.Get(count);
-          stats.channel_message_counts.emplace_back(channel, count);
-        }
-        statistics_ = std::move(stats);
-        statistics_offset = offset;
+      case Opcode::kStatistics:
+        ParseStatistics(offset, content, state);
         break;
-      }
       case Opcode::kChunkIndex: {
+        Cursor cursor(content);
         std::uint64_t start_time = 0;
         std::uint64_t end_time = 0;
         std::uint64_t chunk_offset = 0;
         if (!cursor.Get(start_time) || !cursor.Get(end_time) || !cursor.Get(chunk_offset)) {
           Fail(offset, "malformed ChunkIndex record");
         }
-        chunk_index_offsets.push_back(chunk_offset);
+        state.chunk_index_offsets.push_back(chunk_offset);
         break;
       }
       case Opcode::kAttachment:
@@ -425,7 +348,120 @@ void McapReader::Parse(const McapReadOptions& options) {
         if (opcode == 0) Fail(offset, "invalid opcode 0x00");
         break;  // reserved and private opcodes are skipped, as the spec asks
     }
-    offset += kRecordPrefixSize + static_cast<std::size_t>(length);
+    offset = end;
+  }
+}
+
+void McapReader::ParseHeader(std::size_t offset, std::uint8_t opcode, std::span<const std::uint8_t> content) {
+  if (static_cast<Opcode>(opcode) != Opcode::kHeader) {
+    Fail(offset, "expected a Header record, found " + RecordName(opcode));
+  }
+  Cursor cursor(content);
+  std::string_view profile;
+  std::string_view library;
+  if (!cursor.GetString(profile) || !cursor.GetString(library)) Fail(offset, "malformed Header record");
+  profile_ = profile;
+  library_ = library;
+}
+
+// Data records belong before DataEnd, summary records after it.
+void McapReader::CheckSection(std::size_t offset, std::uint8_t opcode, const ParseState& state) {
+  const Opcode op = static_cast<Opcode>(opcode);
+  const bool summary_record = op == Opcode::kStatistics || op == Opcode::kChunkIndex ||
+                              op == Opcode::kAttachmentIndex || op == Opcode::kMetadataIndex ||
+                              op == Opcode::kSummaryOffset;
+  const bool data_record = op == Opcode::kMessage || op == Opcode::kChunk || op == Opcode::kMessageIndex ||
+                           op == Opcode::kAttachment || op == Opcode::kMetadata;
+  if (summary_record && !state.in_summary) Fail(offset, RecordName(opcode) + " record before DataEnd");
+  if (data_record && state.in_summary) Fail(offset, RecordName(opcode) + " record in the summary section");
+  if (state.in_summary && op != Opcode::kFooter) has_summary_ = true;
+}
+
+void McapReader::ParseDataEnd(std::size_t offset, std::size_t end, std::span<const std::uint8_t> content,
+                              ParseState& state) {
+  Cursor cursor(content);
+  std::uint32_t crc = 0;
+  if (!cursor.Get(crc)) Fail(offset, "malformed DataEnd record");
+  if (crc != 0) {
+    const std::uint32_t computed = ComputeCrc32(std::span<const std::uint8_t>(bytes_).first(offset));
+    if (computed != crc) {
+      Fail(offset, "data section CRC mismatch (stored " + Hex32(crc) + ", computed " + Hex32(computed) + ")");
+    }
+  }
+  state.in_summary = true;
+  state.summary_start = end;
+}
+
+void McapReader::ParseStatistics(std::size_t offset, std::span<const std::uint8_t> content, ParseState& state) {
+  if (statistics_) Fail(offset, "a second Statistics record");
+  Cursor cursor(content);
+  McapStatistics stats;
+  std::span<const std::uint8_t> counts;
+  if (!cursor.Get(stats.message_count) || !cursor.Get(stats.schema_count) || !cursor.Get(stats.channel_count) ||
+      !cursor.Get(stats.attachment_count) || !cursor.Get(stats.metadata_count) || !cursor.Get(stats.chunk_count) ||
+      !cursor.Get(stats.message_start_time) || !cursor.Get(stats.message_end_time) ||
+      !cursor.GetPrefixed<std::uint32_t>(counts) || counts.size() % 10 != 0) {
+    Fail(offset, "malformed Statistics record");
+  }
+  Cursor entries(counts);
+  while (entries.remaining() > 0) {
+    std::uint16_t channel = 0;
+    std::uint64_t count = 0;
+    entries.Get(channel);
+    entries.Get(count);
+    stats.channel_message_counts.emplace_back(channel, count);
+  }
+  statistics_ = std::move(stats);
+  state.statistics_offset = offset;
+}
+
+// The Footer ends the file: its summary CRC, the trailing magic, and the summary's counts against what was read.
+void McapReader::ParseFooter(std::size_t offset, std::size_t end, std::span<const std::uint8_t> content,
+                             const ParseState& state, const McapReadOptions& options) {
+  const std::size_t size = bytes_.size();
+  Cursor cursor(content);
+  std::uint64_t footer_summary_start = 0;
+  std::uint64_t summary_offset_start = 0;
+  std::uint32_t summary_crc = 0;
+  if (!cursor.Get(footer_summary_start) || !cursor.Get(summary_offset_start) || !cursor.Get(summary_crc)) {
+    Fail(offset, "malformed Footer record");
+  }
+  if (footer_summary_start != 0 && (!state.in_summary || footer_summary_start != state.summary_start)) {
+    Fail(offset, "Footer summary_start " + std::to_string(footer_summary_start) +
+                     " does not point just after DataEnd");
+  }
+  if (footer_summary_start != 0 && summary_crc != 0) {
+    const std::uint32_t computed = ComputeCrc32(std::span<const std::uint8_t>(bytes_).subspan(
+        state.summary_start, offset + kRecordPrefixSize + 16 - state.summary_start));
+    if (computed != summary_crc) {
+      Fail(state.summary_start, "summary CRC mismatch (stored " + Hex32(summary_crc) + ", computed " +
+                                    Hex32(computed) + ")");
+    }
+  }
+  if (size - end < kMagic.size()) return Truncated(end, "before the trailing magic", options);
+  if (!std::equal(kMagic.begin(), kMagic.end(), bytes_.begin() + static_cast<std::ptrdiff_t>(end))) {
+    Fail(end, "bad trailing magic");
+  }
+  if (end + kMagic.size() != size) {
+    Fail(end + kMagic.size(), std::to_string(size - end - kMagic.size()) + " bytes after the Footer and trailing magic");
+  }
+  if (statistics_) {
+    if (statistics_->message_count != messages_.size()) {
+      Fail(state.statistics_offset, "Statistics count " + std::to_string(statistics_->message_count) +
+                                        " messages, the file holds " + std::to_string(messages_.size()));
+    }
+    if (statistics_->chunk_count != chunks_.size()) {
+      Fail(state.statistics_offset, "Statistics count " + std::to_string(statistics_->chunk_count) +
+                                        " chunks, the file holds " + std::to_string(chunks_.size()));
+    }
+  }
+  for (const std::uint64_t chunk_offset : state.chunk_index_offsets) {
+    const bool found = std::any_of(chunks_.begin(), chunks_.end(),
+                                   [&](const McapChunkInfo& chunk) { return chunk.offset == chunk_offset; });
+    if (!found) {
+      Fail(state.summary_start, "a ChunkIndex points at byte offset " + std::to_string(chunk_offset) +
+                                    ", where there is no Chunk");
+    }
   }
 }
 

@@ -107,8 +107,19 @@ class McapReader {
   const std::string& recovery_note() const { return recovery_note_; }
 
  private:
+  struct ParseState;
+
   McapReader() = default;
+  // Parsing, record by record (the MCAP spec's record kinds).
   void Parse(const McapReadOptions& options);
+  bool CheckMagicAndTrailer() const;
+  void Truncated(std::size_t at, const std::string& what, const McapReadOptions& options);
+  void ParseHeader(std::size_t offset, std::uint8_t opcode, std::span<const std::uint8_t> content);
+  void CheckSection(std::size_t offset, std::uint8_t opcode, const ParseState& state);
+  void ParseDataEnd(std::size_t offset, std::size_t end, std::span<const std::uint8_t> content, ParseState& state);
+  void ParseStatistics(std::size_t offset, std::span<const std::uint8_t> content, ParseState& state);
+  void ParseFooter(std::size_t offset, std::size_t end, std::span<const std::uint8_t> content,
+                   const ParseState& state, const McapReadOptions& options);
   void ParseChunk(std::uint64_t offset, std::span<const std::uint8_t> content);
   void AddSchemaRecord(std::uint64_t offset, std::span<const std::uint8_t> content, const std::string& where);
   void AddChannelRecord(std::uint64_t offset, std::span<const std::uint8_t> content, const std::string& where);
