@@ -24,15 +24,19 @@ add_library(tb_retarget
   nodes/value_input.cc
 )
 add_library(tb::retarget ALIAS tb_retarget)
-target_link_libraries(tb_retarget PUBLIC tb::core tb::kinematics Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+# No JSON or file I/O in the engine: parameter files, pipeline files and frame lines are tb::pipeline's.
+target_link_libraries(tb_retarget PUBLIC tb::core tb::kinematics Eigen3::Eigen)
 tb_configure_target(tb_retarget)
 
 # tb::pipeline -- declarative pipeline files (YAML or JSON) and the JSON-lines frame format of `teleopbench retarget`.
 add_library(tb_pipeline
+  pipeline/config_reader.cc
   pipeline/frames_reader.cc
   pipeline/frames_writer.cc
   pipeline/node_registry.cc
+  pipeline/parameter_file.cc
   pipeline/pipeline_file.cc
+  pipeline/yaml_support.cc
 )
 add_library(tb::pipeline ALIAS tb_pipeline)
 target_link_libraries(tb_pipeline PUBLIC tb::retarget PRIVATE yaml-cpp nlohmann_json::nlohmann_json)

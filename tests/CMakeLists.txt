@@ -34,6 +34,7 @@ tb_add_test(allocation_tests
 tb_add_test(pipeline_tests
   SOURCES
     pipeline/frames_jsonl_test.cc
+    pipeline/parameter_file_test.cc
     pipeline/pipeline_file_test.cc
   LIBS tb::pipeline
   LABELS pipeline)

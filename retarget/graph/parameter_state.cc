@@ -2,21 +2,13 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <random>
 #include <system_error>
 
-#include <nlohmann/json.hpp>
-
-#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 
 namespace tb::retarget {
 namespace {
-
-// Ordered, so that a saved file lists the parameters in registration order and a load reports the first bad entry
-// in file order.
-using Json = nlohmann::ordered_json;
 
 constexpr std::string_view kSet = "ParameterState::Set()";
 // 2^63: every double in [-2^63, 2^63) converts to an int64 without overflow.
@@ -41,17 +33,20 @@ std::string Describe(const ParameterValue& value) {
   return out + "]";
 }
 
-// What a parameter of this spec accepts, for "expected ..., got ..." messages.
-std::string Expectation(const ParameterSpec& spec) {
-  switch (spec.kind) {
+}  // namespace
+
+std::string ParameterSpec::Expectation() const {
+  switch (kind) {
     case ParameterKind::kBool: return "a bool";
     case ParameterKind::kInt: return "an integer";
     case ParameterKind::kFloat: return "a number";
     case ParameterKind::kVector:
-      return std::to_string(spec.element_names.size()) + " numbers " + FormatNameList(spec.element_names);
+      return std::to_string(element_names.size()) + " numbers " + FormatNameList(element_names);
   }
   TB_DEMAND(false);
 }
+
+namespace {
 
 bool IsIntegral(double value) {
   return std::isfinite(value) && value == std::trunc(value) && value >= -kTwoPow63 && value < kTwoPow63;
@@ -142,32 +137,6 @@ std::vector<std::string_view> NamesOf(const std::vector<ParameterSpec>& specs) {
   return names;
 }
 
-Json ToJson(const ParameterValue& value) {
-  if (const bool* b = std::get_if<bool>(&value)) return *b;
-  if (const std::int64_t* i = std::get_if<std::int64_t>(&value)) return *i;
-  if (const double* d = std::get_if<double>(&value)) return *d;
-  return std::get<std::vector<double>>(value);
-}
-
-// The ParameterValue a JSON item spells, or nullopt if it is none (a string, null, an object, a mixed array).
-// Whether it suits the parameter is left to Validate.
-std::optional<ParameterValue> FromJson(const Json& item) {
-  if (item.is_boolean()) return ParameterValue(item.get<bool>());
-  // The parser stores a non-negative integer as unsigned; only one beyond int64 becomes a double.
-  constexpr auto kInt64Max = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
-  if (item.is_number_unsigned() && item.get<std::uint64_t>() > kInt64Max) return ParameterValue(item.get<double>());
-  if (item.is_number_integer()) return ParameterValue(item.get<std::int64_t>());
-  if (item.is_number()) return ParameterValue(item.get<double>());
-  if (!item.is_array()) return std::nullopt;
-  std::vector<double> values;
-  values.reserve(item.size());
-  for (const Json& element : item) {
-    if (!element.is_number()) return std::nullopt;
-    values.push_back(element.get<double>());
-  }
-  return ParameterValue(std::move(values));
-}
-
 }  // namespace
 
 // ---- ParameterSpec ----
@@ -209,7 +178,7 @@ ParameterSpec ParameterSpec::Vector(std::string name, std::string description,
 }
 
 std::optional<std::string> ParameterSpec::Validate(const ParameterValue& value) const {
-  const auto mismatch = [&] { return "expected " + Expectation(*this) + ", got " + Describe(value); };
+  const auto mismatch = [&] { return "expected " + Expectation() + ", got " + Describe(value); };
   switch (kind) {
     case ParameterKind::kBool:
       if (!std::holds_alternative<bool>(value)) return mismatch();
@@ -347,58 +316,6 @@ std::vector<std::pair<std::string, ParameterValue>> ParameterState::GetAll() con
 void ParameterState::ResetToDefaults() {
   std::lock_guard<std::mutex> lock(mutex_);
   for (std::size_t i = 0; i < specs_.size(); ++i) RequestLocked(i, specs_[i].default_value);
-}
-
-void ParameterState::SaveToFile(const std::filesystem::path& path) const {
-  const std::string where = internal::Concat("ParameterState::SaveToFile(): ", path.string());
-  Json document = Json::object();
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (std::size_t i = 0; i < specs_.size(); ++i) {
-      if (specs_[i].saveable) document[specs_[i].name] = ToJson(requested_[i]);
-    }
-  }
-  const std::string text = document.dump(2) + "\n";
-
-  WriteFileAtomically(path, text, where);
-}
-
-void ParameterState::LoadFromFile(const std::filesystem::path& path) {
-  const std::string where = internal::Concat("ParameterState::LoadFromFile(): ", path.string());
-  std::error_code error;
-  TB_THROW_UNLESS(std::filesystem::exists(path, error), where, ": no such file");
-  TB_THROW_UNLESS(!std::filesystem::is_directory(path, error), where, ": is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  TB_THROW_UNLESS(in.is_open(), where, ": cannot open the file for reading");
-
-  Json document;
-  try {
-    document = Json::parse(in);
-  } catch (const Json::exception& e) {
-    // Translated, not swallowed: callers see one exception type, and the parser's message keeps the position.
-    TB_THROW(where, ": not valid JSON: ", e.what());
-  }
-  TB_THROW_UNLESS(document.is_object(), where, ": expected a JSON object {name: value}, got ", document.type_name());
-
-  // Check every entry before requesting any, so that a bad file changes nothing.
-  std::vector<std::pair<std::size_t, ParameterValue>> checked;
-  checked.reserve(document.size());
-  for (const auto& item : document.items()) {
-    const std::string& key = item.key();
-    const std::optional<std::size_t> index = Find(key);
-    TB_THROW_UNLESS(index.has_value(), where, ": unknown parameter '", key, "' for node '", name_,
-                    "'; the parameters are ", FormatNameList(NamesOf(specs_)));
-    const ParameterSpec& parameter = specs_[*index];
-    const std::optional<ParameterValue> value = FromJson(item.value());
-    TB_THROW_UNLESS(value.has_value(), where, ": parameter '", key, "': expected ", Expectation(parameter), ", got ",
-                    item.value().dump());
-    if (std::optional<std::string> why = parameter.Validate(*value)) {
-      TB_THROW(where, ": parameter '", key, "': ", *why);
-    }
-    checked.emplace_back(*index, ToKind(parameter.kind, *value));
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const auto& [index, value] : checked) RequestLocked(index, value);
 }
 
 void ParameterState::Sync() {

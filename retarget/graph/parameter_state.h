@@ -3,7 +3,7 @@
 // Live-tunable parameters of a node, after Isaac Teleop's ParameterState (NVIDIA/IsaacTeleop@eb2cbd57:
 // src/python/isaacteleop/retargeting_engine/interface/parameter_state.py and tunable_parameter.py).
 //
-// Threading model: any thread may Set/Get/Reset/Load/Save at any time. Those calls change the *requested* values
+// Threading model: any thread may Set/Get/Reset at any time (and load or save it: retarget/pipeline/parameter_file.h). Those calls change the *requested* values
 // only. The thread that computes the graph calls Sync() at the start of every frame (Graph::Compute does this for
 // every node before any node computes), which applies the requested values and calls each changed parameter's
 // sync function. So a change takes effect at the next frame boundary, never in the middle of a frame, and all
@@ -11,14 +11,14 @@
 //
 // Deviations from upstream, on purpose:
 //   - a batch Set is all-or-nothing: every value is validated before any is applied;
-//   - LoadFromFile validates every value (upstream skips validation) and is also all-or-nothing;
+//   - loading a parameter file (pipeline::LoadParameterFile) validates every value (upstream skips validation) and
+//     is also all-or-nothing;
 //   - a float parameter rejects a bool, and an int parameter rejects a bool or a fractional number;
 //   - a sync function runs when its parameter changes (and once at registration), not on every frame.
 
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <functional>
 #include <limits>
 #include <mutex>
@@ -51,7 +51,7 @@ struct ParameterSpec {
   std::vector<std::string> element_names;  ///< kVector only: one name per element
   std::vector<double> min_elements;
   std::vector<double> max_elements;
-  bool saveable = true;  ///< included in SaveToFile
+  bool saveable = true;  ///< included in a saved parameter file (pipeline::SaveParameterFile)
 
   /// @throws std::exception if the default is out of bounds or min >= max.
   static ParameterSpec Bool(std::string name, std::string description, bool default_value);
@@ -73,6 +73,8 @@ struct ParameterSpec {
   /// accepts a double with an integral value; ParameterState stores them converted to the parameter's kind. A bool
   /// is only ever a bool.
   std::optional<std::string> Validate(const ParameterValue& value) const;
+  /// What this parameter accepts, for "expected ..., got ..." messages ("a number", "3 numbers [x, y, z]").
+  std::string Expectation() const;
 };
 
 /// The parameters of one node.
@@ -109,13 +111,6 @@ class ParameterState {
   std::vector<std::pair<std::string, ParameterValue>> GetAll() const;
   /// Requests every parameter's default.
   void ResetToDefaults();
-
-  /// Writes the saveable parameters as a JSON object {name: value}, atomically (a temporary file renamed into
-  /// place), creating parent directories. @throws std::exception naming the file on I/O failure.
-  void SaveToFile(const std::filesystem::path& path) const;
-  /// Reads a JSON object {name: value} and requests its values, all-or-nothing. Unknown names and invalid values
-  /// are errors naming the file and the parameter. @throws std::exception if the file is missing or malformed.
-  void LoadFromFile(const std::filesystem::path& path);
 
   // ---- compute thread ----
 

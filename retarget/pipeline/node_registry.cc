@@ -10,7 +10,7 @@
 #include "retarget/nodes/tensor_reorderer.h"
 #include "retarget/nodes/value_input.h"
 
-// ConfigReader is defined in pipeline_file.cc, next to the YAML it reads.
+// ConfigReader is defined in config_reader.cc, next to the YAML it reads.
 
 namespace tb::pipeline {
 namespace {

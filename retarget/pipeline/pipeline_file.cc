@@ -4,130 +4,29 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "retarget/core/error.h"
+#include "retarget/pipeline/yaml_support.h"
 
 namespace tb::pipeline {
+
+using yaml_support::Describe;
+using yaml_support::Entry;
+using yaml_support::FindEntry;
+using yaml_support::LineOf;
+using yaml_support::LocatedError;
+using yaml_support::MakeConfigReader;
+using yaml_support::MapEntries;
+using yaml_support::Where;
+
 namespace {
-
-// Thrown for problems this file has already located (file, line, node). The loader re-throws it unchanged and
-// prefixes the location only to other exceptions (from node constructors and the GraphBuilder). Callers see a
-// tb::Error; the type itself stays private.
-class LocatedError : public Error {
- public:
-  explicit LocatedError(const std::string& message) : Error(message) {}
-};
-
-// Messages are one line, so that a driving tool can read them and `file:line:` stays at the start.
-std::string OneLine(std::string_view text) {
-  std::string out(text);
-  std::replace(out.begin(), out.end(), '\n', ' ');
-  return out;
-}
-
-// yaml-cpp marks are 0-based and -1 for nodes that are not in the text.
-int LineOf(const YAML::Node& node, int fallback) {
-  if (!node.IsDefined()) return fallback;
-  const YAML::Mark mark = node.Mark();
-  return mark.line >= 0 ? mark.line + 1 : fallback;
-}
-
-std::string Describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Undefined:
-    case YAML::NodeType::Null: return "null";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Scalar: break;
-  }
-  constexpr std::size_t kMaxShown = 40;
-  std::string text = node.Scalar();
-  if (text.size() > kMaxShown) text = text.substr(0, kMaxShown) + "...";
-  return (node.Tag() == "!" ? "the quoted string '" : "'") + OneLine(text) + "'";
-}
-
-// A scalar written without quotes (or with an explicit core-schema tag): only those can be numbers or bools, so
-// that "1.5" in a JSON file stays a string, as JSON means it.
-bool IsPlainScalar(const YAML::Node& node) { return node.IsScalar() && node.Tag() != "!"; }
-
-std::optional<double> ParseNumber(const YAML::Node& node) {
-  if (!IsPlainScalar(node)) return std::nullopt;
-  std::string_view text = node.Scalar();
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);  // YAML allows +1.5; from_chars does not
-  double value = 0.0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc() || end != text.data() + text.size() || text.empty()) return std::nullopt;
-  // from_chars also reads "nan" and "inf"; a non-finite coefficient in a configuration is always a mistake.
-  if (!std::isfinite(value)) return std::nullopt;
-  return value;
-}
-
-std::optional<bool> ParseBool(const YAML::Node& node) {
-  if (!IsPlainScalar(node)) return std::nullopt;
-  const std::string& text = node.Scalar();
-  if (text == "true" || text == "True" || text == "TRUE") return true;
-  if (text == "false" || text == "False" || text == "FALSE") return false;
-  return std::nullopt;
-}
-
-// The location prefix of every message: "<file>:<line>: " plus "node '<id>': " when a node is concerned.
-struct Where {
-  std::string source;
-  std::string node;  // empty outside a node
-
-  std::string At(int line) const {
-    std::string out = source + ":" + std::to_string(line) + ": ";
-    if (!node.empty()) out += "node '" + node + "': ";
-    return out;
-  }
-  [[noreturn]] void Fail(int line, std::string_view message) const {
-    throw LocatedError(At(line) + OneLine(message));
-  }
-};
-
-// One key of a mapping with the nodes of its key and value (for their lines).
-struct Entry {
-  std::string key;
-  YAML::Node key_node;
-  YAML::Node value;
-};
-
-// The entries of a mapping, in file order, after rejecting non-string and repeated keys. `what` names the keys in
-// messages ("config key", "key", "input") and `prefix` is put before each key ("inputs[0].").
-std::vector<Entry> MapEntries(const YAML::Node& map, const Where& where, std::string_view what,
-                              std::string_view prefix = {}) {
-  std::vector<Entry> entries;
-  for (auto it = map.begin(); it != map.end(); ++it) {
-    const int line = LineOf(it->first, LineOf(map, 1));
-    if (!it->first.IsScalar()) where.Fail(line, internal::Concat(what, "s must be strings, got ", Describe(it->first)));
-    const std::string& key = it->first.Scalar();
-    for (const Entry& earlier : entries) {
-      if (earlier.key == key) {
-        where.Fail(line, internal::Concat(what, " '", prefix, key, "' is given twice (first at line ",
-                                          LineOf(earlier.key_node, line), ")"));
-      }
-    }
-    entries.push_back(Entry{key, it->first, it->second});
-  }
-  return entries;
-}
-
-const Entry* FindEntry(const std::vector<Entry>& entries, std::string_view key) {
-  for (const Entry& entry : entries) {
-    if (entry.key == key) return &entry;
-  }
-  return nullptr;
-}
 
 // Reads a mapping whose keys are fixed by the format (the document, a node entry).
 class FixedMap {
@@ -186,259 +85,6 @@ std::pair<std::string, std::string> ReadSelector(const YAML::Node& value, int fa
   }
   return {value[0].Scalar(), value[1].Scalar()};
 }
-
-// ---- ConfigReader state ----
-
-// The part of a reader that outlives it: the loader checks the unknown keys after the factory has returned, and
-// the readers GetObjectList makes are owned by the factory.
-struct ConfigState {
-  int line = 1;        // of the mapping, or of the node entry when there is no `config:`
-  std::string prefix;  // "" for the top level, "inputs[0]." for an element of a list of objects
-  std::vector<Entry> entries;  // they hold the YAML nodes, so the document lives as long as a reader
-  std::vector<std::string> known;  // declared or asked for, in that order
-  std::vector<std::shared_ptr<ConfigState>> children;
-};
-
-}  // namespace
-
-struct ConfigReader::Impl {
-  Where where;
-  std::shared_ptr<ConfigState> state;
-
-  std::string Name(std::string_view key) const { return state->prefix + std::string(key); }
-
-  void Know(std::string_view key) {
-    if (std::find(state->known.begin(), state->known.end(), key) == state->known.end()) state->known.emplace_back(key);
-  }
-
-  // Nullable: the entry of `key` with a non-null value.
-  const Entry* Find(std::string_view key) {
-    Know(key);
-    const Entry* entry = FindEntry(state->entries, key);
-    return entry != nullptr && !entry->value.IsNull() ? entry : nullptr;
-  }
-
-  const Entry& Require(std::string_view key, std::string_view expected) {
-    const Entry* entry = Find(key);
-    if (entry == nullptr) {
-      const Entry* null_entry = FindEntry(state->entries, key);
-      if (null_entry != nullptr) {
-        where.Fail(LineOf(null_entry->key_node, state->line),
-                   internal::Concat("config key '", Name(key), "' has no value; expected ", expected));
-      }
-      where.Fail(state->line, internal::Concat("config key '", Name(key), "' is missing; expected ", expected));
-    }
-    return *entry;
-  }
-
-  [[noreturn]] void FailValue(const Entry& entry, const YAML::Node& value, std::string_view expected,
-                              std::string_view element = {}) const {
-    where.Fail(LineOf(value, LineOf(entry.key_node, state->line)),
-               internal::Concat("config key '", Name(entry.key), "'", element, ": expected ", expected, ", got ",
-                                Describe(value)));
-  }
-
-  std::string String(const Entry& entry) const {
-    if (!entry.value.IsScalar()) FailValue(entry, entry.value, "a string");
-    return entry.value.Scalar();
-  }
-  std::vector<std::string> StringList(const Entry& entry) const {
-    if (!entry.value.IsSequence()) FailValue(entry, entry.value, "a list of strings");
-    std::vector<std::string> out;
-    out.reserve(entry.value.size());
-    for (std::size_t i = 0; i < entry.value.size(); ++i) {
-      const YAML::Node item = entry.value[i];
-      if (!item.IsScalar()) FailValue(entry, item, "a string", internal::Concat(" element ", i));
-      out.push_back(item.Scalar());
-    }
-    return out;
-  }
-  double Double(const Entry& entry) const {
-    std::optional<double> value = ParseNumber(entry.value);
-    if (!value) FailValue(entry, entry.value, "a finite number");
-    return *value;
-  }
-  bool Bool(const Entry& entry) const {
-    std::optional<bool> value = ParseBool(entry.value);
-    if (!value) FailValue(entry, entry.value, "true or false");
-    return *value;
-  }
-  template <typename Value, typename Convert>
-  std::vector<std::pair<std::string, Value>> Map(const Entry& entry, std::string_view expected, Convert convert) const {
-    if (!entry.value.IsMap()) FailValue(entry, entry.value, internal::Concat("a mapping of string to ", expected));
-    std::vector<std::pair<std::string, Value>> out;
-    for (const Entry& item :
-         MapEntries(entry.value, where, internal::Concat("config key '", Name(entry.key), "': key"))) {
-      std::optional<Value> value = convert(item.value);
-      if (!value) FailValue(entry, item.value, expected, internal::Concat(" key '", item.key, "'"));
-      out.emplace_back(item.key, std::move(*value));
-    }
-    return out;
-  }
-  std::string Choice(const Entry& entry, std::initializer_list<std::string_view> choices) const {
-    std::string value = String(entry);
-    if (std::find(choices.begin(), choices.end(), value) == choices.end()) {
-      FailValue(entry, entry.value, internal::Concat("one of ", FormatNameList(choices)));
-    }
-    return value;
-  }
-};
-
-namespace {
-
-std::shared_ptr<ConfigState> MakeConfigState(const YAML::Node& map, int line, std::string prefix, const Where& where) {
-  auto state = std::make_shared<ConfigState>();
-  state->line = line;
-  state->prefix = std::move(prefix);
-  if (map.IsDefined() && map.IsMap()) {
-    state->entries = MapEntries(map, where, "config key", state->prefix);
-  }
-  return state;
-}
-
-void CheckKeysUsed(const ConfigState& state, const Where& where) {
-  for (const Entry& entry : state.entries) {
-    if (std::find(state.known.begin(), state.known.end(), entry.key) == state.known.end()) {
-      where.Fail(LineOf(entry.key_node, state.line),
-                 internal::Concat("config key '", state.prefix, entry.key, "' is unknown; expected one of ",
-                                  FormatNameList(state.known)));
-    }
-  }
-  for (const std::shared_ptr<ConfigState>& child : state.children) CheckKeysUsed(*child, where);
-}
-
-}  // namespace
-
-ConfigReader::ConfigReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-ConfigReader::~ConfigReader() = default;
-ConfigReader::ConfigReader(ConfigReader&&) noexcept = default;
-ConfigReader& ConfigReader::operator=(ConfigReader&&) noexcept = default;
-
-void ConfigReader::ExpectKeys(std::initializer_list<std::string_view> keys) {
-  for (std::string_view key : keys) impl_->Know(key);
-  for (const Entry& entry : impl_->state->entries) {
-    if (std::find(keys.begin(), keys.end(), entry.key) == keys.end()) {
-      impl_->where.Fail(LineOf(entry.key_node, impl_->state->line),
-                        internal::Concat("config key '", impl_->Name(entry.key), "' is unknown; expected one of ",
-                                         FormatNameList(keys)));
-    }
-  }
-}
-
-bool ConfigReader::Has(std::string_view key) { return impl_->Find(key) != nullptr; }
-
-std::string ConfigReader::GetString(std::string_view key) { return impl_->String(impl_->Require(key, "a string")); }
-
-std::optional<std::string> ConfigReader::GetOptionalString(std::string_view key) {
-  const Entry* entry = impl_->Find(key);
-  if (entry == nullptr) return std::nullopt;
-  return impl_->String(*entry);
-}
-
-std::optional<std::string> ConfigReader::GetOptionalPath(std::string_view key) {
-  std::optional<std::string> value = GetOptionalString(key);
-  if (!value || std::filesystem::path(*value).is_absolute()) return value;
-  return (std::filesystem::path(impl_->where.source).parent_path() / *value).lexically_normal().string();
-}
-
-std::string ConfigReader::GetChoice(std::string_view key, std::initializer_list<std::string_view> choices) {
-  return impl_->Choice(impl_->Require(key, internal::Concat("one of ", FormatNameList(choices))), choices);
-}
-
-std::optional<std::string> ConfigReader::GetOptionalChoice(std::string_view key,
-                                                            std::initializer_list<std::string_view> choices) {
-  const Entry* entry = impl_->Find(key);
-  if (entry == nullptr) return std::nullopt;
-  return impl_->Choice(*entry, choices);
-}
-
-std::vector<std::string> ConfigReader::GetStringList(std::string_view key) {
-  return impl_->StringList(impl_->Require(key, "a list of strings"));
-}
-
-std::optional<std::vector<std::string>> ConfigReader::GetOptionalStringList(std::string_view key) {
-  const Entry* entry = impl_->Find(key);
-  if (entry == nullptr) return std::nullopt;
-  return impl_->StringList(*entry);
-}
-
-double ConfigReader::GetDouble(std::string_view key) { return impl_->Double(impl_->Require(key, "a finite number")); }
-
-std::optional<double> ConfigReader::GetOptionalDouble(std::string_view key) {
-  const Entry* entry = impl_->Find(key);
-  if (entry == nullptr) return std::nullopt;
-  return impl_->Double(*entry);
-}
-
-bool ConfigReader::GetBool(std::string_view key) { return impl_->Bool(impl_->Require(key, "true or false")); }
-
-std::optional<bool> ConfigReader::GetOptionalBool(std::string_view key) {
-  const Entry* entry = impl_->Find(key);
-  if (entry == nullptr) return std::nullopt;
-  return impl_->Bool(*entry);
-}
-
-namespace {
-std::optional<std::string> ScalarString(const YAML::Node& node) {
-  if (!node.IsScalar()) return std::nullopt;
-  return node.Scalar();
-}
-}  // namespace
-
-std::vector<std::pair<std::string, std::string>> ConfigReader::GetStringMap(std::string_view key) {
-  return impl_->Map<std::string>(impl_->Require(key, "a mapping of string to string"), "a string", ScalarString);
-}
-
-std::optional<std::vector<std::pair<std::string, std::string>>> ConfigReader::GetOptionalStringMap(
-    std::string_view key) {
-  const Entry* entry = impl_->Find(key);
-  if (entry == nullptr) return std::nullopt;
-  return impl_->Map<std::string>(*entry, "a string", ScalarString);
-}
-
-std::vector<std::pair<std::string, double>> ConfigReader::GetDoubleMap(std::string_view key) {
-  return impl_->Map<double>(impl_->Require(key, "a mapping of string to number"), "a finite number", ParseNumber);
-}
-
-std::optional<std::vector<std::pair<std::string, double>>> ConfigReader::GetOptionalDoubleMap(std::string_view key) {
-  const Entry* entry = impl_->Find(key);
-  if (entry == nullptr) return std::nullopt;
-  return impl_->Map<double>(*entry, "a finite number", ParseNumber);
-}
-
-std::vector<ConfigReader> ConfigReader::GetObjectList(std::string_view key) {
-  const Entry& entry = impl_->Require(key, "a list of mappings");
-  if (!entry.value.IsSequence()) impl_->FailValue(entry, entry.value, "a list of mappings");
-  std::vector<ConfigReader> out;
-  out.reserve(entry.value.size());
-  for (std::size_t i = 0; i < entry.value.size(); ++i) {
-    const YAML::Node item = entry.value[i];
-    if (!item.IsMap()) impl_->FailValue(entry, item, "a mapping", internal::Concat(" element ", i));
-    auto impl = std::make_unique<Impl>();
-    impl->where = impl_->where;
-    impl->state = MakeConfigState(item, LineOf(item, LineOf(entry.key_node, impl_->state->line)),
-                                  internal::Concat(impl_->Name(key), "[", i, "]."), impl_->where);
-    impl_->state->children.push_back(impl->state);
-    out.emplace_back(std::move(impl));
-  }
-  return out;
-}
-
-void ConfigReader::Fail(std::string_view key, std::string_view message) const {
-  const Entry* entry = FindEntry(impl_->state->entries, key);
-  const int line = entry != nullptr ? LineOf(entry->key_node, impl_->state->line) : impl_->state->line;
-  impl_->where.Fail(line, internal::Concat("config key '", impl_->Name(key), "': ", message));
-}
-
-void ConfigReader::Fail(std::string_view message) const { impl_->where.Fail(impl_->state->line, message); }
-
-std::string ConfigReader::Location() const { return impl_->where.At(impl_->state->line); }
-
-void ConfigReader::CheckAllKeysUsed() const { CheckKeysUsed(*impl_->state, impl_->where); }
-
-// ---- the loader ----
-
-namespace {
 
 constexpr std::string_view kSelectorHint = "a mapping of input name to [node id, output name]";
 
@@ -545,11 +191,9 @@ class Loader {
       node_where.Fail(LineOf(config->value, map.line()),
                       internal::Concat("key 'config': expected a mapping, got ", Describe(config->value)));
     }
-    auto impl = std::make_unique<ConfigReader::Impl>();
-    impl->where = node_where;
-    impl->state = config != nullptr ? MakeConfigState(config->value, LineOf(config->value, map.line()), "", node_where)
-                                    : MakeConfigState(YAML::Node(), map.line(), "", node_where);
-    ConfigReader reader(std::move(impl));
+    ConfigReader reader = config != nullptr
+                              ? MakeConfigReader(config->value, LineOf(config->value, map.line()), node_where)
+                              : MakeConfigReader(YAML::Node(), map.line(), node_where);
     std::unique_ptr<retarget::Node> node;
     try {
       node = factory(node_where.node, reader);

@@ -1,0 +1,69 @@
+#pragma once
+
+// Private to retarget/pipeline/: what the pipeline loader (pipeline_file.cc) and ConfigReader (config_reader.cc)
+// share to read YAML and to locate their messages. Only .cc files of this directory include it, so that yaml-cpp
+// stays a private dependency of tb::pipeline.
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "retarget/core/error.h"
+#include "retarget/pipeline/config_reader.h"
+
+namespace tb::pipeline::yaml_support {
+
+// Thrown for problems already located (file, line, node). The loader re-throws it unchanged and prefixes the
+// location only to other exceptions (from node constructors and the GraphBuilder). Callers see a tb::Error; the
+// type itself stays private.
+class LocatedError : public Error {
+ public:
+  explicit LocatedError(const std::string& message) : Error(message) {}
+};
+
+// Messages are one line, so that a driving tool can read them and `file:line:` stays at the start.
+std::string OneLine(std::string_view text);
+
+// The 1-based line of `node`, or `fallback` for a node that is not in the text.
+int LineOf(const YAML::Node& node, int fallback);
+
+// `node` as a message shows it: "null", "a list", "a mapping", or the scalar quoted (and cut if long).
+std::string Describe(const YAML::Node& node);
+
+// The location prefix of every message: "<file>:<line>: " plus "node '<id>': " when a node is concerned.
+struct Where {
+  std::string source;
+  std::string node;  // empty outside a node
+
+  std::string At(int line) const {
+    std::string out = source + ":" + std::to_string(line) + ": ";
+    if (!node.empty()) out += "node '" + node + "': ";
+    return out;
+  }
+  [[noreturn]] void Fail(int line, std::string_view message) const {
+    throw LocatedError(At(line) + OneLine(message));
+  }
+};
+
+// One key of a mapping with the nodes of its key and value (for their lines).
+struct Entry {
+  std::string key;
+  YAML::Node key_node;
+  YAML::Node value;
+};
+
+// The entries of a mapping, in file order, after rejecting non-string and repeated keys. `what` names the keys in
+// messages ("config key", "key", "input") and `prefix` is put before each key ("inputs[0].").
+std::vector<Entry> MapEntries(const YAML::Node& map, const Where& where, std::string_view what,
+                              std::string_view prefix = {});
+
+// Nullable: the entry of `key`.
+const Entry* FindEntry(const std::vector<Entry>& entries, std::string_view key);
+
+// The reader of a node's `config:` mapping, which the loader hands to the node's factory. `config` is YAML::Node()
+// when the node has no `config:`; `line` is that of the mapping, or of the node entry when there is none.
+ConfigReader MakeConfigReader(const YAML::Node& config, int line, const Where& where);
+
+}  // namespace tb::pipeline::yaml_support
