@@ -178,10 +178,10 @@ void Model::ApplyGainPreset(const std::string& name) {
   mjModel* m = model_.get();
   const std::string full_name = kGainPresetPrefix + name;
   const int id = mj_name2id(m, mjOBJ_NUMERIC, full_name.c_str());
-  TB_THROW_UNLESS(id >= 0, "sim::Model::FromFile(): '", source_, "' declares no gain preset '", name,
+  TB_THROW_UNLESS(id >= 0, "sim::Model: '", source_, "' declares no gain preset '", name,
                   "'; it declares ", FormatNameList(GainPresetNames()));
   TB_THROW_UNLESS(m->numeric_size[id] == kGainPresetSize || m->numeric_size[id] == kGainPresetSizeWithKv,
-                  "sim::Model::FromFile(): gain preset '", name, "' in '", source_, "' has ", m->numeric_size[id],
+                  "sim::Model: gain preset '", name, "' in '", source_, "' has ", m->numeric_size[id],
                   " values; expected ", kGainPresetSize, " [kp, force limit, damping, armature, frictionloss] or ",
                   kGainPresetSizeWithKv, " (the same and kv)");
   const mjtNum* values = m->numeric_data + m->numeric_adr[id];
