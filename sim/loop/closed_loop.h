@@ -80,7 +80,8 @@ struct ClosedLoopConfig {
 /// into its table for part of every cycle, and a score that includes the collision is not a tracking score.
 std::vector<double> SyntheticLeaderCenter(const sim::Model& model, const devices::ProfileLeaderConfig& profile);
 
-/// Parses --initial-pose for `model`: "leader", "zero" or one of its keyframes. @throws std::exception listing them.
+/// Checks that `initial_pose` is "leader", "zero" or one of `model`'s keyframes. @throws std::exception listing
+/// the choices otherwise.
 void CheckInitialPose(std::string_view initial_pose, const sim::Model& model);
 
 /// How far the action asked one joint beyond the follower's range.
@@ -218,9 +219,9 @@ class ClosedLoop {
   std::vector<double> chain_command_;
   std::vector<double> chain_follower_;
   std::vector<double> chain_leader_;
-  std::vector<Pose> task_target_;  // task mode: the commanded site pose X_FT per tick
-  Pose current_task_target_{};     // task mode: the last command's X_FT
-  std::int64_t first_task_target_tick_ = -1;        // task mode: the tick of the first command; -1: none yet
+  std::vector<Pose> task_target_;             // task mode: the commanded site pose X_FT per tick
+  Pose current_task_target_{};                // task mode: the last command's X_FT
+  std::int64_t first_task_target_tick_ = -1;  // task mode: the tick of the first command; -1: none yet
   std::vector<double> ik_position_residual_;     // per tick, sized for the whole run
   std::vector<double> ik_orientation_residual_;
   std::size_t tick_count_ = 0;
