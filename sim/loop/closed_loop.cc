@@ -156,7 +156,7 @@ void ClosedLoop::ResolveScoredJoints() {
   }
   for (std::size_t i = 0; i < site_->num_joints(); ++i) {
     chain_scored_.push_back(static_cast<int>(IndexIn(scored_joints_, site_->joint_names()[i])));
-    chain_qpos_.push_back(site_->qpos_addresses()[i]);
+    if (chain_scored_.back() < 0) chain_unscored_qpos_.push_back(site_->qpos_addresses()[i]);
   }
   contacts_ = std::make_unique<sim::WorldContactCounter>(model_, site_->joint_names().front());
 }
@@ -204,10 +204,7 @@ void ClosedLoop::SizeRunBuffers() {
   recorder_ = std::make_unique<scoring::Recorder>(std::move(recorder));
   ik_position_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
   ik_orientation_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
-  const std::size_t chain_values = static_cast<std::size_t>(ticks) * site_->num_joints();
-  chain_command_.assign(chain_values, 0.0);
-  chain_follower_.assign(chain_values, 0.0);
-  chain_leader_.assign(chain_values, 0.0);
+  chain_unscored_.assign(static_cast<std::size_t>(ticks) * chain_unscored_qpos_.size(), 0.0);
   if (task_action_) task_target_.assign(static_cast<std::size_t>(ticks), {});
 
   leader_values_.assign(leader_joints_.size(), 0.0);
@@ -269,10 +266,10 @@ void ClosedLoop::ResolveLeaderReferences() {
       leader_omitted_[j] = "no pipeline node maps a device joint onto '" + joint + "'";
     } else if (maps.size() > 1) {
       leader_omitted_[j] = "several pipeline nodes map a device joint onto '" + joint + "': " + FormatNameList(nodes);
-    } else if (IndexIn(leader_joints_, maps[0].device_joint) < 0) {
+    } else if (const std::int64_t index = IndexIn(leader_joints_, maps[0].device_joint); index < 0) {
       leader_omitted_[j] = "its device joint '" + maps[0].device_joint + "' is not a leader joint";
     } else {
-      reference = {static_cast<int>(IndexIn(leader_joints_, maps[0].device_joint)), maps[0].gain, maps[0].offset};
+      reference = {static_cast<int>(index), maps[0].gain, maps[0].offset};
     }
   }
 }
@@ -321,8 +318,7 @@ void ClosedLoop::PlaceAtLeader() {
   for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
     const LeaderReference& reference = scored_leader_[j];
     if (reference.leader_index < 0 || leader_valid_[static_cast<std::size_t>(reference.leader_index)] == 0) continue;
-    const double target = reference.offset + reference.gain * leader_values_[static_cast<std::size_t>(reference.leader_index)];
-    const double q = std::clamp(target, lower_[j], upper_[j]);
+    const double q = std::clamp(reference.Map(leader_values_), lower_[j], upper_[j]);
     qpos[static_cast<std::size_t>(scored_qpos_[j])] = q;
     ctrl[static_cast<std::size_t>(scored_actuator_[j])] = q;
   }
@@ -446,21 +442,11 @@ void ClosedLoop::RecordTick(std::int64_t t_ns) {
   for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
     command_[j] = ctrl[static_cast<std::size_t>(scored_actuator_[j])];
     follower_[j] = qpos[static_cast<std::size_t>(scored_qpos_[j])];
-    const LeaderReference& reference = scored_leader_[j];
-    if (reference.leader_index >= 0) {
-      leader_scored_[j] = reference.offset + reference.gain * leader_values_[static_cast<std::size_t>(reference.leader_index)];
-    }
+    if (scored_leader_[j].leader_index >= 0) leader_scored_[j] = scored_leader_[j].Map(leader_values_);
   }
-  const std::size_t chain = chain_qpos_.size();
-  const std::size_t row = tick_count_ * chain;
-  for (std::size_t i = 0; i < chain; ++i) {
-    const double follower = qpos[static_cast<std::size_t>(chain_qpos_[i])];
-    const int scored = chain_scored_[i];
-    const double command = scored >= 0 ? command_[static_cast<std::size_t>(scored)] : follower;
-    const bool has_leader = scored >= 0 && scored_leader_[static_cast<std::size_t>(scored)].leader_index >= 0;
-    chain_follower_[row + i] = follower;
-    chain_command_[row + i] = command;
-    chain_leader_[row + i] = has_leader ? leader_scored_[static_cast<std::size_t>(scored)] : command;
+  const std::size_t unscored = chain_unscored_qpos_.size();
+  for (std::size_t u = 0; u < unscored; ++u) {
+    chain_unscored_[tick_count_ * unscored + u] = qpos[static_cast<std::size_t>(chain_unscored_qpos_[u])];
   }
   if (task_action_) task_target_[tick_count_] = current_task_target_;
   recorder_->Record(scoring::TickRecord{.t_ns = t_ns,
@@ -473,16 +459,37 @@ void ClosedLoop::RecordTick(std::int64_t t_ns) {
 
 scoring::RunScores ClosedLoop::ComputeScores() {
   const std::size_t ticks = recorder_->num_ticks();
-  const std::size_t chain = chain_qpos_.size();
-  site_->SetBackground(data_);
-  auto site_at = [&](const std::vector<double>& series, std::size_t k) {
-    return site_->SitePose(std::span<const double>(series).subspan(k * chain, chain));
+  const auto command = recorder_->command();
+  const auto follower = recorder_->follower();
+  const auto leader = recorder_->leader();
+  const bool has_leader = recorder_->config().record_leader;
+  enum class Series { kCommand, kFollower, kLeader };
+  // The chain's joints at tick k from the recorded series: a joint that is not scored has no command of its own
+  // (it holds) and no leader, so its follower position stands in; a scored joint without a leader uses its command.
+  std::vector<double> q(chain_scored_.size());
+  auto site_at = [&](Series series, std::size_t k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    std::size_t u = 0;
+    for (std::size_t i = 0; i < chain_scored_.size(); ++i) {
+      const int scored = chain_scored_[i];
+      if (scored < 0) {
+        q[i] = chain_unscored_[k * chain_unscored_qpos_.size() + u++];
+        continue;
+      }
+      const auto col = static_cast<Eigen::Index>(scored);
+      const bool leader_here = has_leader && scored_leader_[static_cast<std::size_t>(scored)].leader_index >= 0;
+      q[i] = series == Series::kFollower                  ? follower(row, col)
+             : series == Series::kLeader && leader_here ? leader(row, col)
+                                                         : command(row, col);
+    }
+    return site_->SitePose(q);
   };
+  site_->SetBackground(data_);
   std::vector<Pose> target(ticks), achieved(ticks), unclamped;
   for (std::size_t k = 0; k < ticks; ++k) {
-    achieved[k] = site_at(chain_follower_, k);
+    achieved[k] = site_at(Series::kFollower, k);
     if (!task_action_) {
-      target[k] = site_at(chain_command_, k);
+      target[k] = site_at(Series::kCommand, k);
     } else {
       // Before the first command there is no target: the follower holds, so its own pose stands in.
       const bool commanded = first_task_target_tick_ >= 0 && static_cast<std::int64_t>(k) >= first_task_target_tick_;
@@ -494,7 +501,7 @@ scoring::RunScores ClosedLoop::ComputeScores() {
   });
   if (joint_action_ && chain_has_leader) {
     unclamped.resize(ticks);
-    for (std::size_t k = 0; k < ticks; ++k) unclamped[k] = site_at(chain_leader_, k);
+    for (std::size_t k = 0; k < ticks; ++k) unclamped[k] = site_at(Series::kLeader, k);
   }
   recorder_->SetEePoses(std::move(target), std::move(achieved), std::move(unclamped));
   return recorder_->Compute(config_.score_from_s);

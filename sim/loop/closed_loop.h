@@ -192,12 +192,15 @@ class ClosedLoop {
     int leader_index = -1;
     double gain = 1.0;
     double offset = 0.0;
+    double Map(const std::vector<double>& leader_values) const {
+      return offset + gain * leader_values[static_cast<std::size_t>(leader_index)];
+    }
   };
   std::vector<LeaderReference> scored_leader_;
   std::vector<std::string> leader_omitted_;  // per scored joint: why it has no leader reference, or empty
   std::vector<double> lower_, upper_;        // per scored joint: its joint range (placement clamps to it)
   std::vector<int> chain_scored_;            // per chain joint: index into the scored joints, or -1
-  std::vector<int> chain_qpos_;              // per chain joint: qpos address
+  std::vector<int> chain_unscored_qpos_;     // the qpos address of each chain joint that is not scored
   std::vector<int> scored_action_;           // joint mode, per scored joint: index into the action
   ClosedLoopStats stats_;
   // Per-tick scratch, sized once.
@@ -215,10 +218,9 @@ class ClosedLoop {
   std::vector<double> action_excess_;
   bool graph_has_frame_ = false;  // the graph has had a leader frame this run: actions may reach the follower
   bool placed_ = false;           // the initial pose is settled (placed at the leader, or not "leader")
-  // Per tick, sized for the whole run: the chain joints (ticks x chain, row-major) for the end-effector poses.
-  std::vector<double> chain_command_;
-  std::vector<double> chain_follower_;
-  std::vector<double> chain_leader_;
+  // Per tick, sized for the whole run: the chain joints the recorder does not hold (ticks x unscored, row-major),
+  // for the end-effector poses. Empty for the SO-101, whose whole chain is scored.
+  std::vector<double> chain_unscored_;
   std::vector<Pose> task_target_;             // task mode: the commanded site pose X_FT per tick
   Pose current_task_target_{};                // task mode: the last command's X_FT
   std::int64_t first_task_target_tick_ = -1;  // task mode: the tick of the first command; -1: none yet

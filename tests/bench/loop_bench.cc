@@ -88,16 +88,18 @@ void BM_BareMjStepTick(benchmark::State& state) {
   sim::Data data(model);
   const int substeps = std::max(1, static_cast<int>(std::lround(1.0 / kControlRateHz / model.timestep())));
   // The same motion as the loop's, so both sides do the same physics (contacts included) and the ratio is the
-  // loop's own cost: the upstream profile about the home pose, the gripper's open fraction mapped as the pipeline
-  // maps it (scenes/pipelines/so101_follower_joint.yaml), written straight into ctrl in actuator order.
+  // loop's own cost: the upstream profile about the home pose, each joint mapped as the pipeline maps it (its
+  // JointStateRetargeter's affine: the gripper's open fraction to radians), written straight into ctrl.
   devices::ProfileLeaderConfig profile{.duration_s = kDurationS};
   profile.center = SyntheticLeaderCenter(model, profile);
-  constexpr double kGripperScale = 1.919863;
-  constexpr double kGripperOffset = -0.174533;
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo(tb::testing::kSo101JointPipeline));
+  const retarget::Node& retargeter = graph.FindNode("leader_joints");
   std::vector<int> qpos_address;  // per actuator (they are in the profile's joint order)
+  std::vector<retarget::DeviceJointAffine> affine;
   const sim::ActuatorMap actuators(model);
   for (const sim::JointActuator& actuator : actuators.actuators()) {
     qpos_address.push_back(actuator.qpos_address);
+    affine.push_back(retargeter.DeviceJointAffineOf(actuator.joint_name).value());
   }
   for (auto _ : state) {
     sim::Reset(model, data);
@@ -105,8 +107,7 @@ void BM_BareMjStepTick(benchmark::State& state) {
       const double t = static_cast<double>(k) / kControlRateHz;
       std::span<double> ctrl = data.ctrl();
       for (std::size_t i = 0; i < ctrl.size(); ++i) {
-        const double value = devices::ProfileValue(profile, i, t);
-        ctrl[i] = i + 1 == ctrl.size() ? kGripperOffset + kGripperScale * value : value;
+        ctrl[i] = affine[i].offset + affine[i].gain * devices::ProfileValue(profile, i, t);
       }
       if (k == 0) {  // the loop's start: the follower placed where its first target is
         for (std::size_t i = 0; i < ctrl.size(); ++i) data.qpos()[static_cast<std::size_t>(qpos_address[i])] = ctrl[i];
