@@ -1,6 +1,7 @@
 # tb::core -- error reporting and the device joint-state frame; std only, so devices/ can use it without the graph.
 add_library(tb_core
   core/atomic_file.cc
+  core/read_file.cc
   core/error.cc
 )
 add_library(tb::core ALIAS tb_core)

@@ -12,6 +12,7 @@ add_library(tb_cli
   cli/retarget_command.cc
   cli/run_command.cc
   cli/stream_spec.cc
+  cli/usage.cc
 )
 add_library(tb::cli ALIAS tb_cli)
 target_link_libraries(tb_cli PUBLIC tb::pipeline tb::loop tb::mcap tb::replay tb::feetech CLI11::CLI11)

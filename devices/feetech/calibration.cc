@@ -3,14 +3,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
-#include <thread>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -20,6 +20,7 @@
 #include "devices/feetech/protocol.h"
 #include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
+#include "retarget/core/read_file.h"
 
 namespace tb::feetech {
 namespace {
@@ -62,24 +63,48 @@ Calibration DefaultSo101Calibration() {
 
 Calibration ParseCalibrationJson(std::string_view text, const std::string& source) {
   const std::string where = "ParseCalibrationJson(): '" + source + "'";
+  // nlohmann keeps the last of two equal keys without a word; the callback sees every key, so a motor (or a field)
+  // written twice is refused instead of one copy silently winning.
+  std::vector<std::set<std::string>> keys_by_depth;
+  std::string duplicate;
+  const auto find_duplicates = [&](int /*depth*/, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) keys_by_depth.emplace_back();
+    if (event == nlohmann::json::parse_event_t::object_end && !keys_by_depth.empty()) keys_by_depth.pop_back();
+    if (event == nlohmann::json::parse_event_t::key && !keys_by_depth.empty() &&
+        !keys_by_depth.back().insert(parsed.get<std::string>()).second && duplicate.empty()) {
+      duplicate = parsed.get<std::string>();
+    }
+    return true;
+  };
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(text);
+    json = nlohmann::json::parse(text, find_duplicates);
   } catch (const nlohmann::json::parse_error& e) {
     TB_THROW(where, ": not valid JSON: ", e.what());
   }
+  TB_THROW_UNLESS(duplicate.empty(), where, ": key '", duplicate, "' appears twice in one object");
   TB_THROW_UNLESS(json.is_object(), where, ": expected an object of motors, got ", json.type_name());
+  static constexpr std::array<std::string_view, 5> kFields = {"id", "drive_mode", "homing_offset", "range_min",
+                                                              "range_max"};
   Calibration calibration;
+  std::set<int> ids;
   for (const auto& [name, value] : json.items()) {
     TB_THROW_UNLESS(value.is_object(), where, ": motor '", name, "' is not an object");
-    auto field = [&](const char* key) {
+    for (const auto& [key, field_value] : value.items()) {
+      TB_THROW_UNLESS(std::find(kFields.begin(), kFields.end(), key) != kFields.end(), where, ": motor '", name,
+                      "': unknown key '", key, "'; a LeRobot calibration has ", FormatNameList(kFields));
+    }
+    auto field = [&](std::string_view key) {
       const auto it = value.find(key);
       TB_THROW_UNLESS(it != value.end(), where, ": motor '", name, "' has no '", key, "'");
       TB_THROW_UNLESS(it->is_number_integer(), where, ": motor '", name, "': '", key, "' is not an integer");
-      const auto v = it->get<std::int64_t>();
-      TB_THROW_UNLESS(v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max(), where,
-                      ": motor '", name, "': '", key, "' is out of range");
-      return static_cast<int>(v);
+      // Read by its own sign: 2^64 - 1 read as a signed value would pass as -1.
+      const bool in_range = it->is_number_unsigned()
+                                ? it->get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+                                : it->get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                                      it->get<std::int64_t>() <= std::numeric_limits<int>::max();
+      TB_THROW_UNLESS(in_range, where, ": motor '", name, "': '", key, "' ", it->dump(), " is out of range");
+      return static_cast<int>(it->get<std::int64_t>());
     };
     MotorCalibration motor;
     motor.name = name;
@@ -89,17 +114,16 @@ Calibration ParseCalibrationJson(std::string_view text, const std::string& sourc
     motor.range_min = field("range_min");
     motor.range_max = field("range_max");
     Validate(motor, where);
+    TB_THROW_UNLESS(ids.insert(motor.id).second, where, ": motor '", name, "': id ", motor.id,
+                    " is already another motor's; every servo on a bus has its own id");
     calibration.motors.push_back(std::move(motor));
   }
   return calibration;
 }
 
 Calibration LoadCalibrationFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  TB_THROW_UNLESS(in.good(), "LoadCalibrationFile(): cannot open '", path, "': ", std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseCalibrationJson(text.str(), path);
+  return ParseCalibrationJson(ReadRegularFile(path, kMaxConfigFileBytes, "LoadCalibrationFile()", "calibration"),
+                              path);
 }
 
 std::string CalibrationToJson(const Calibration& calibration) {
@@ -212,8 +236,11 @@ Calibration RunCalibrationFlow(FeetechBus& bus, const CalibrationFlowConfig& con
       motor.range_min = 0;
       motor.range_max = kMaxPositionTicks;
     }
-    TB_THROW_UNLESS(motor.range_min < motor.range_max, "RunCalibrationFlow(): ", PortName(bus), ": joint '",
-                    motor.name, "' (servo ", motor.id, ") did not move during the sweep");
+    const int swept = motor.range_max - motor.range_min;
+    TB_THROW_UNLESS(swept >= config.min_sweep_range_ticks, "RunCalibrationFlow(): ", PortName(bus), ": joint '",
+                    motor.name, "' (servo ", motor.id, ") moved only ", swept, " ticks (",
+                    swept * 360.0 / (kMaxPositionTicks + 1), " deg) during the sweep; a range needs at least ",
+                    config.min_sweep_range_ticks, ": move every joint from end to end (a longer sweep)");
     write_word(i, reg::kMinPositionLimit, static_cast<std::uint16_t>(motor.range_min), "Min_Position_Limit");
     write_word(i, reg::kMaxPositionLimit, static_cast<std::uint16_t>(motor.range_max), "Max_Position_Limit");
     log << "  " << motor.name << ": id " << motor.id << ", homing_offset " << motor.homing_offset << ", range ["

@@ -41,7 +41,8 @@ struct Calibration {
 /// Upstream's defaults with no file: ids 1..6, drive_mode 0, offset 0, range 0..4095.
 Calibration DefaultSo101Calibration();
 
-/// Parses LeRobot calibration JSON; `source` names the file in messages. Unknown keys inside a motor are ignored.
+/// Parses LeRobot calibration JSON; `source` names the file in messages. Refused: a motor or key written twice, two
+/// motors with one id, and a key a LeRobot calibration does not have.
 /// @throws std::exception naming the source and motor for malformed JSON, a missing or non-integer field, or an
 /// invalid value (range_min >= range_max, a range outside 0..4095, |homing_offset| > 2047).
 Calibration ParseCalibrationJson(std::string_view text, const std::string& source);
@@ -60,6 +61,9 @@ struct CalibrationFlowConfig {
   std::vector<std::string> full_turn_joints = {"wrist_roll"};
   int homing_samples = 8;     ///< reads averaged for the middle pose
   int sweep_interval_ms = 10; ///< time between reads while sweeping
+  /// The smallest swept range accepted (ticks; 200 = 17.6 deg). Every SO-101 joint spans well over 90 deg, so a
+  /// narrower range means the joint was hardly moved, and its calibration would clamp the arm to that sliver.
+  int min_sweep_range_ticks = 200;
 };
 
 /// What the flow asks of its user (a terminal, or a script in tests).

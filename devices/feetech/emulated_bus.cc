@@ -22,6 +22,7 @@
 #include <string_view>
 
 #include "devices/feetech/protocol.h"
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 
 namespace tb::feetech {
@@ -76,8 +77,24 @@ int EmulatedActualTicks(std::size_t index, double value) {
   return kEmulatedHomeTicks + static_cast<int>(std::lround(value * kTicksPerTurn / (2.0 * std::numbers::pi)));
 }
 
+namespace {
+
+// Whether the emulator may put its link at `path`: nothing is there, or a symlink to a pseudo-terminal (ours from
+// an earlier run). Anything else is someone's file, which replacing the link (and removing it at exit) would destroy.
+bool MayPlaceLinkAt(const std::string& path) {
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::symlink_status(path, error);
+  if (!std::filesystem::exists(status)) return true;
+  if (!std::filesystem::is_symlink(status)) return false;
+  return std::filesystem::read_symlink(path, error).string().starts_with("/dev/pts/") && !error;
+}
+
+}  // namespace
+
 EmulatedBus::EmulatedBus(EmulatedBusConfig config) : config_(std::move(config)), rng_(config_.faults.seed) {
   TB_THROW_UNLESS(!config_.link_path.empty(), "EmulatedBus(): the link path is empty");
+  TB_THROW_UNLESS(MayPlaceLinkAt(config_.link_path), "EmulatedBus(): the link path '", config_.link_path,
+                  "' exists and is not a link to a pseudo-terminal; refusing to replace it (choose a free path)");
   TB_THROW_UNLESS(config_.baud_rate > 0, "EmulatedBus(): baud rate ", config_.baud_rate, " is not positive");
   TB_THROW_UNLESS(config_.return_delay_us >= 0 && config_.return_delay_us <= 2 * 255, "EmulatedBus(): return delay ",
                   config_.return_delay_us, " us is outside [0, 510]");
@@ -141,9 +158,15 @@ bool EmulatedBus::OpenPty(std::string& error) {
     ::cfmakeraw(&tio);
     ::tcsetattr(slave, TCSANOW, &tio);
   }
-  // Replace the link atomically: a driver reconnecting never sees a missing or half-made link.
-  const std::string temporary = config_.link_path + ".tmp" + std::to_string(::getpid());
-  ::unlink(temporary.c_str());
+  // Replace the link atomically: a driver reconnecting never sees a missing or half-made link. Checked again here:
+  // something may have taken the path between an unplug and a replug.
+  if (!MayPlaceLinkAt(config_.link_path)) {
+    error = "the path exists and is not a link to a pseudo-terminal; refusing to replace it";
+    ::close(slave);
+    ::close(master);
+    return false;
+  }
+  const std::string temporary = NewTemporaryPath(config_.link_path).string();
   if (::symlink(name, temporary.c_str()) != 0 || ::rename(temporary.c_str(), config_.link_path.c_str()) != 0) {
     error = "cannot link '" + config_.link_path + "' to " + name + ": " + std::strerror(errno);
     ::unlink(temporary.c_str());

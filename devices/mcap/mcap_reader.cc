@@ -11,6 +11,7 @@
 #include "devices/mcap/crc32.h"
 #include "devices/mcap/mcap_format.h"
 #include "retarget/core/error.h"
+#include "retarget/core/read_file.h"
 
 namespace tb::mcap {
 namespace {
@@ -53,11 +54,7 @@ bool ParseStringMap(Cursor& cursor, std::vector<std::pair<std::string, std::stri
 }  // namespace
 
 McapReader McapReader::Open(const std::string& path, McapReadOptions options) {
-  std::ifstream in(path, std::ios::binary);
-  TB_THROW_UNLESS(in.good(), "McapReader: cannot open '", path, "': ", std::strerror(errno));
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  TB_THROW_UNLESS(!in.bad(), "McapReader: cannot read '", path, "'");
-  return FromBytes(std::move(bytes), path, options);
+  return FromBytes(ReadRegularFileBytes(path, kMaxTraceFileBytes, "McapReader", "MCAP file"), path, options);
 }
 
 McapReader McapReader::FromBytes(std::vector<std::uint8_t> bytes, std::string name, McapReadOptions options) {

@@ -1,14 +1,16 @@
 #include "devices/replay/csv_trace.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
+#include "retarget/core/read_file.h"
 
 namespace tb::devices {
 namespace {
@@ -33,26 +35,38 @@ std::string_view Trim(std::string_view text) {
 }  // namespace
 
 JointTrace LoadCsvTrace(const std::string& path, const CsvTraceOptions& options) {
-  std::ifstream in(path);
-  TB_THROW_UNLESS(in.good(), "LoadCsvTrace(): cannot open '", path, "'");
-  std::string line;
-  TB_THROW_UNLESS(static_cast<bool>(std::getline(in, line)), "LoadCsvTrace(): '", path, "' is empty");
+  return ParseCsvTrace(ReadRegularFile(path, kMaxTraceFileBytes, "LoadCsvTrace()", "CSV trace"), path, options);
+}
+
+JointTrace ParseCsvTrace(std::string_view text, const std::string& path, const CsvTraceOptions& options) {
+  // Lines one by one, '\n' or "\r\n" ended; the last one may lack its '\n'.
+  std::size_t cursor = 0;
+  const auto next_line = [&](std::string_view& line) {
+    if (cursor >= text.size()) return false;
+    const std::size_t end = std::min(text.find('\n', cursor), text.size());
+    line = text.substr(cursor, end - cursor);
+    cursor = end + 1;
+    return true;
+  };
+  std::string_view line;
+  TB_THROW_UNLESS(next_line(line), "LoadCsvTrace(): '", path, "' is empty");
   std::vector<std::string> names;
   for (const std::string_view field : SplitCommas(line)) names.emplace_back(Trim(field));
   TB_THROW_UNLESS(names.size() >= 2 && names[0] == options.time_column, "LoadCsvTrace(): '", path,
                   "' line 1: the header must be '", options.time_column, ",<joint>,...', got '", Trim(line), "'");
+  std::unordered_set<std::string_view> seen;  // a linear check: a hostile header may have many columns
   for (std::size_t i = 1; i < names.size(); ++i) {
     TB_THROW_UNLESS(!names[i].empty(), "LoadCsvTrace(): '", path, "' line 1: column ", i + 1, " has no name");
-    for (std::size_t j = 1; j < i; ++j) {
-      TB_THROW_UNLESS(names[i] != names[j], "LoadCsvTrace(): '", path, "' line 1: joint '", names[i],
-                      "' appears twice");
-    }
+    TB_THROW_UNLESS(seen.insert(names[i]).second, "LoadCsvTrace(): '", path, "' line 1: joint '", names[i],
+                    "' appears twice");
   }
   JointTrace trace;
   int line_number = 1;
-  while (std::getline(in, line)) {
+  while (next_line(line)) {
     ++line_number;
-    if (Trim(line).empty()) continue;
+    // A blank line is refused rather than skipped: in a hand-edited trace it is where something was deleted.
+    TB_THROW_UNLESS(!Trim(line).empty(), "LoadCsvTrace(): '", path, "' line ", line_number,
+                    ": blank; a trace has one sample per line and no blank lines");
     const std::vector<std::string_view> fields = SplitCommas(line);
     TB_THROW_UNLESS(fields.size() == names.size(), "LoadCsvTrace(): '", path, "' line ", line_number,
                     ": expected ", names.size(), " fields, got ", fields.size());
@@ -61,12 +75,12 @@ JointTrace LoadCsvTrace(const std::string& path, const CsvTraceOptions& options)
     frame.joints.resize(names.size() - 1);
     double t_s = 0.0;
     for (std::size_t i = 0; i < fields.size(); ++i) {
-      const std::string_view text = Trim(fields[i]);
+      const std::string_view field = Trim(fields[i]);
       double value = 0.0;
-      const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-      TB_THROW_UNLESS(error == std::errc() && end == text.data() + text.size() && !text.empty(),
+      const auto [end, error] = std::from_chars(field.data(), field.data() + field.size(), value);
+      TB_THROW_UNLESS(error == std::errc() && end == field.data() + field.size() && !field.empty(),
                       "LoadCsvTrace(): '", path, "' line ", line_number, ": column '", names[i],
-                      "' is not a number: '", text, "'");
+                      "' is not a number: '", field, "'");
       TB_THROW_UNLESS(std::isfinite(value), "LoadCsvTrace(): '", path, "' line ", line_number, ": column '",
                       names[i], "' is not finite");
       if (i == 0) {
@@ -116,18 +130,7 @@ void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTra
     }
     text += "\n";
   }
-  const std::string temporary = TemporaryPathFor(path).string();
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    TB_THROW_UNLESS(out.good(), "SaveCsvTrace(): cannot create '", temporary, "'");
-    out << text;
-    out.close();
-    if (!out) {
-      std::remove(temporary.c_str());
-      TB_THROW("SaveCsvTrace(): cannot write '", temporary, "'");
-    }
-  }
-  CommitTemporaryFile(temporary, path, "SaveCsvTrace()");
+  WriteFileAtomically(path, text, "SaveCsvTrace()");
 }
 
 }  // namespace tb::devices

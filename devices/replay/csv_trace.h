@@ -5,6 +5,7 @@
 // ragged rows, non-numeric or non-finite values and times that do not strictly increase, naming file and line.
 
 #include <string>
+#include <string_view>
 
 #include "devices/replay/joint_trace.h"
 
@@ -21,8 +22,12 @@ struct CsvTraceOptions {
 };
 
 /// Reads a CSV trace; t_ns = round(t_s · 1e9), sample_time_ns = arrival_time_ns = t_ns, every joint valid.
-/// @throws std::exception naming the file and line on any format error.
+/// @throws std::exception naming the file and line on any format error (a blank line, a repeated column, a time that
+///         does not increase), or if the path is not a regular file of at most kMaxTraceFileBytes.
 JointTrace LoadCsvTrace(const std::string& path, const CsvTraceOptions& options = {});
+
+/// The same for CSV text held in memory; `path` names it in messages.
+JointTrace ParseCsvTrace(std::string_view text, const std::string& path, const CsvTraceOptions& options = {});
 
 /// Writes `trace` as CSV (times relative to the first frame), atomically (temporary file + rename). The joint
 /// columns are the first frame's joint names; every frame must have the same joints.

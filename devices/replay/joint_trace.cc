@@ -77,19 +77,14 @@ JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& option
 }
 
 void SaveMcapTrace(const JointTrace& trace, const std::string& path, const McapTraceWriteOptions& options) {
-  const std::string temporary = TemporaryPathFor(path).string();
-  try {
-    mcap::JointStateRecorderOptions recorder_options;
-    recorder_options.source = options.source;
-    recorder_options.writer.compression = options.compression;
-    mcap::JointStateRecorder recorder(temporary, recorder_options);
-    for (const JointStateFrame& frame : trace.frames) recorder.Write(frame);
-    recorder.Close();
-  } catch (...) {  // remove the partial output, then let the error go on to the caller
-    std::remove(temporary.c_str());
-    throw;
-  }
-  CommitTemporaryFile(temporary, path, "SaveMcapTrace()");
+  PendingFile file(path, "SaveMcapTrace()");  // removed unless committed: an error leaves no partial output
+  mcap::JointStateRecorderOptions recorder_options;
+  recorder_options.source = options.source;
+  recorder_options.writer.compression = options.compression;
+  mcap::JointStateRecorder recorder(file.temporary().string(), recorder_options);
+  for (const JointStateFrame& frame : trace.frames) recorder.Write(frame);
+  recorder.Close();
+  file.Commit();
 }
 
 JointTrace LoadTrace(const std::string& path) {

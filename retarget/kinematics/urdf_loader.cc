@@ -29,6 +29,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "retarget/core/error.h"
+#include "retarget/core/read_file.h"
 #include "retarget/kinematics/model.h"
 
 namespace tb::kin {
@@ -211,15 +212,8 @@ Model BuildModel(const std::string& xml, std::string source, const Context& cont
 
 Model Model::FromUrdfFile(const std::string& path) {
   const Context context{"kin::Model::FromUrdfFile(): URDF file '" + path + "': "};
-  std::error_code error;
-  TB_THROW_UNLESS(std::filesystem::is_regular_file(path, error), "kin::Model::FromUrdfFile(): cannot open URDF file '",
-                  path, "': ", std::filesystem::exists(path, error) ? "not a regular file" : "no such file");
-  std::ifstream in(path, std::ios::binary);
-  TB_THROW_UNLESS(in.good(), "kin::Model::FromUrdfFile(): cannot open URDF file '", path, "' for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
-  TB_THROW_UNLESS(!in.bad(), "kin::Model::FromUrdfFile(): error while reading URDF file '", path, "'");
-  return BuildModel(text.str(), path, context);
+  const std::string text = ReadRegularFile(path, kMaxConfigFileBytes, "kin::Model::FromUrdfFile()", "URDF file");
+  return BuildModel(text, path, context);
 }
 
 Model Model::FromUrdfString(const std::string& urdf_xml, const std::string& source_name) {

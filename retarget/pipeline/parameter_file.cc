@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "retarget/core/atomic_file.h"
+#include "retarget/core/read_file.h"
 #include "retarget/core/error.h"
 
 namespace tb::pipeline {
@@ -70,15 +71,10 @@ void SaveParameterFile(const retarget::ParameterState& state, const std::filesys
 
 void LoadParameterFile(retarget::ParameterState& state, const std::filesystem::path& path) {
   const std::string where = internal::Concat("LoadParameterFile(): ", path.string());
-  std::error_code error;
-  TB_THROW_UNLESS(std::filesystem::exists(path, error), where, ": no such file");
-  TB_THROW_UNLESS(!std::filesystem::is_directory(path, error), where, ": is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  TB_THROW_UNLESS(in.is_open(), where, ": cannot open the file for reading");
-
+  const std::string text = ReadRegularFile(path, kMaxConfigFileBytes, "LoadParameterFile()", "parameter file");
   Json document;
   try {
-    document = Json::parse(in);
+    document = Json::parse(text);
   } catch (const Json::exception& e) {
     // Translated, not swallowed: callers see one exception type, and the parser's message keeps the position.
     TB_THROW(where, ": not valid JSON: ", e.what());

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "retarget/core/error.h"
+#include "retarget/core/read_file.h"
 #include "retarget/pipeline/yaml_support.h"
 
 namespace tb::pipeline {
@@ -327,15 +328,8 @@ retarget::Graph ParsePipeline(std::string_view text, std::string_view source_nam
 }
 
 retarget::Graph LoadPipelineFile(const std::filesystem::path& path, const NodeRegistry& registry) {
-  const std::string name = path.string();
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(name.c_str(), "rb"), &std::fclose);
-  if (file == nullptr) TB_THROW("LoadPipelineFile(): cannot open '", name, "': ", std::strerror(errno));
-  std::string text;
-  char chunk[4096];
-  std::size_t count = 0;
-  while ((count = std::fread(chunk, 1, sizeof(chunk), file.get())) > 0) text.append(chunk, count);
-  if (std::ferror(file.get())) TB_THROW("LoadPipelineFile(): cannot read '", name, "': ", std::strerror(errno));
-  return ParsePipeline(text, name, registry);
+  const std::string text = ReadRegularFile(path, kMaxConfigFileBytes, "LoadPipelineFile()", "pipeline");
+  return ParsePipeline(text, path.string(), registry);
 }
 
 }  // namespace tb::pipeline

@@ -17,12 +17,22 @@
 #include "devices/feetech/calibration.h"
 #include "devices/feetech/emulated_bus.h"
 #include "devices/feetech/serial_port.h"
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
+#include "sim/cli/usage.h"
 
 namespace tb::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Bounds of the numeric flags. Baud: the STS3215's slowest and fastest settings (38 400 .. 1 000 000) with margin.
+constexpr double kMinBaud = 9600;
+constexpr double kMaxBaud = 1'000'000;
+constexpr double kMaxReturnDelayUs = 510;  // the servo's Return_Delay_Time register: 255 x 2 us
+constexpr double kMaxServoId = 253;        // 254 is the broadcast id
+constexpr double kMaxSeconds = 7 * 24 * 3600.0;
+constexpr double kMaxUnsignedSeed = 4'294'967'295.0;
 
 // True once a line (Enter) can be read from stdin without blocking; consumes it.
 bool EnterPressed() {
@@ -36,7 +46,11 @@ bool EnterPressed() {
 }  // namespace
 
 void RunCalibrate(const CalibrateOptions& options) {
-  TB_THROW_UNLESS(!options.out.empty(), "calibrate: --out is required");
+  TB_USAGE_UNLESS(!options.out.empty(), "calibrate: --out is required");
+  CheckOutputIsNotAnInput("calibrate", {"--out", options.out}, {{"--port", options.port}});
+  // The output's temporary is made before any servo is written: a folder that cannot take the file is found now,
+  // with the OS's reason, not after the arm was re-homed.
+  PendingFile out(options.out, "calibrate: --out");
   feetech::SerialPort port(feetech::SerialPortConfig{options.port, options.baud_rate, true});
   feetech::FeetechBus bus(port, feetech::BusTiming{});
   feetech::CalibrationUser user;
@@ -64,13 +78,15 @@ void RunCalibrate(const CalibrateOptions& options) {
   };
   const feetech::Calibration calibration = feetech::RunCalibrationFlow(bus, feetech::CalibrationFlowConfig{}, user,
                                                                        std::cerr);
-  feetech::SaveCalibrationFile(calibration, options.out);
+  out.Write(feetech::CalibrationToJson(calibration));
+  out.Commit();
   std::cerr << "calibrate: wrote " << options.out << std::endl;
 }
 
 void RunEmulate(const EmulateOptions& options) {
-  TB_THROW_UNLESS(options.model == "so101", "emulate: unknown model '", options.model, "'; valid: [so101]");
-  TB_THROW_UNLESS(!(options.synthetic && !options.trace.empty()), "emulate: --trace and --synthetic exclude each other");
+  TB_USAGE_UNLESS(options.model == "so101", "emulate: unknown model '", options.model, "'; valid: [so101]");
+  TB_USAGE_UNLESS(!(options.synthetic && !options.trace.empty()), "emulate: --trace and --synthetic exclude each other");
+  CheckOutputIsNotAnInput("emulate", {"--link", options.link}, {{"--trace", options.trace}});
   feetech::EmulatedBusConfig config;
   config.link_path = options.link;
   config.baud_rate = options.baud_rate;
@@ -135,10 +151,14 @@ void AddDeviceCommands(CLI::App& app) {
       "calibrate", "Calibrate an SO-101 leader (LeRobot flow: middle pose -> homing offsets, sweep -> ranges)");
   calibrate->add_option("--port", calibrate_options->port, "Serial port of the arm")->required();
   calibrate->add_option("--out", calibrate_options->out, "Calibration JSON to write (LeRobot format)")->required();
-  calibrate->add_option("--baud", calibrate_options->baud_rate, "Baud rate")->capture_default_str();
+  calibrate->add_option("--baud", calibrate_options->baud_rate, "Baud rate")
+      ->capture_default_str()
+      ->check(InRange(kMinBaud, kMaxBaud));
   calibrate->add_flag("--yes,-y", calibrate_options->yes, "Do not wait for Enter at the middle pose");
-  calibrate->add_option("--sweep-seconds", calibrate_options->sweep_seconds,
-                        "Sweep for this many seconds instead of until Enter");
+  calibrate
+      ->add_option("--sweep-seconds", calibrate_options->sweep_seconds,
+                   "Sweep for this many seconds instead of until Enter (every joint must move at least 200 ticks)")
+      ->check(InRange(0, kMaxSeconds));
   calibrate->callback([calibrate_options] { RunCalibrate(*calibrate_options); });
 
   auto emulate_options = std::make_shared<EmulateOptions>();
@@ -147,18 +167,30 @@ void AddDeviceCommands(CLI::App& app) {
   emulate->add_option("--link", emulate_options->link, "Path to symlink the pty at (e.g. /tmp/so101)")->required();
   emulate->add_option("--trace", emulate_options->trace, "Trace CSV (t_s + joints; gripper in percent)");
   emulate->add_flag("--synthetic", emulate_options->synthetic, "IsaacTeleop's synthetic leader (the default)");
-  emulate->add_option("--baud", emulate_options->baud_rate, "Baud rate of the wire-time model")->capture_default_str();
-  emulate->add_option("--return-delay-us", emulate_options->return_delay_us, "Servo return delay (us)");
+  emulate->add_option("--baud", emulate_options->baud_rate, "Baud rate of the wire-time model")
+      ->capture_default_str()
+      ->check(InRange(kMinBaud, kMaxBaud));
+  emulate->add_option("--return-delay-us", emulate_options->return_delay_us, "Servo return delay (us)")
+      ->check(InRange(0, kMaxReturnDelayUs));
   emulate->add_flag("--no-wire-time", emulate_options->no_wire_time, "Answer at once instead of at wire speed");
-  emulate->add_option("--seed", emulate_options->seed, "Fault seed")->capture_default_str();
-  emulate->add_option("--drop", emulate_options->drop, "Probability a reply is dropped");
-  emulate->add_option("--truncate", emulate_options->truncate, "Probability a reply is truncated");
-  emulate->add_option("--wrong-id", emulate_options->wrong_id, "Probability a reply carries a wrong id");
-  emulate->add_option("--corrupt", emulate_options->corrupt, "Probability a reply has a bad checksum");
-  emulate->add_option("--silent-id", emulate_options->silent_id, "Servo id that never answers");
-  emulate->add_option("--unplug-after", emulate_options->unplug_after_s, "Unplug (close the pty) after S seconds");
-  emulate->add_option("--replug-after", emulate_options->replug_after_s, "Replug S seconds after the unplug");
-  emulate->add_option("--duration", emulate_options->duration_s, "Stop after S seconds (default: until a signal)");
+  emulate->add_option("--seed", emulate_options->seed, "Fault seed")
+      ->capture_default_str()
+      ->check(InRange(0, kMaxUnsignedSeed));
+  emulate->add_option("--drop", emulate_options->drop, "Probability a reply is dropped")->check(InRange(0, 1));
+  emulate->add_option("--truncate", emulate_options->truncate, "Probability a reply is truncated")
+      ->check(InRange(0, 1));
+  emulate->add_option("--wrong-id", emulate_options->wrong_id, "Probability a reply carries a wrong id")
+      ->check(InRange(0, 1));
+  emulate->add_option("--corrupt", emulate_options->corrupt, "Probability a reply has a bad checksum")
+      ->check(InRange(0, 1));
+  emulate->add_option("--silent-id", emulate_options->silent_id, "Servo id that never answers (0: none)")
+      ->check(InRange(0, kMaxServoId));
+  emulate->add_option("--unplug-after", emulate_options->unplug_after_s, "Unplug (close the pty) after S seconds")
+      ->check(InRange(0, kMaxSeconds));
+  emulate->add_option("--replug-after", emulate_options->replug_after_s, "Replug S seconds after the unplug")
+      ->check(InRange(0, kMaxSeconds));
+  emulate->add_option("--duration", emulate_options->duration_s, "Stop after S seconds (default: until a signal)")
+      ->check(InRange(0, kMaxSeconds));
   emulate->callback([emulate_options] { RunEmulate(*emulate_options); });
 }
 

@@ -1,6 +1,7 @@
 // teleopbench: the command-line front end, a thin main over the tb::cli commands. The only place in teleopbench
 // that catches exceptions (besides the tests): each subcommand throws, and this prints one line and chooses the
-// exit code.
+// exit code: 0 success (and --help, --version), 2 a usage error (CLI11's parse errors and tb::cli::UsageError),
+// 1 every other error.
 
 #include <CLI/CLI.hpp>
 
@@ -8,15 +9,15 @@
 #include <exception>
 #include <string>
 
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 #include "sim/cli/device_commands.h"
 #include "sim/cli/recording_commands.h"
 #include "sim/cli/retarget_command.h"
 #include "sim/cli/run_command.h"
+#include "sim/cli/usage.h"
 
 namespace {
-
-constexpr int kExitError = 1;
 
 // CLI11's own parse errors, in the same one-line form as ours.
 std::string FailureMessage(const CLI::App* /*app*/, const CLI::Error& error) {
@@ -26,6 +27,8 @@ std::string FailureMessage(const CLI::App* /*app*/, const CLI::Error& error) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A stop signal must not leave a command's temporary files behind (see retarget/core/atomic_file.h).
+  tb::InstallTemporaryCleanupOnSignals();
   CLI::App app("teleopbench: Isaac Teleop's retargeting engine in C++, and a testbench for it", "teleopbench");
   app.set_version_flag("--version", std::string("teleopbench ") + TB_VERSION);
   app.require_subcommand(1);
@@ -40,13 +43,15 @@ int main(int argc, char** argv) {
     // Subcommand callbacks run inside parse(), so a command's exceptions arrive here too.
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);  // also --help and --version, with exit code 0
-  } catch (const tb::Error& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help and --version
+    app.exit(e);  // prints the one-line message through FailureMessage
+    return tb::cli::kExitUsage;
+  } catch (const tb::cli::UsageError& e) {
+    std::fprintf(stderr, "teleopbench: error: %s (run 'teleopbench --help' for usage)\n", e.what());
+    return tb::cli::kExitUsage;
+  } catch (const std::exception& e) {  // tb::Error, and what is not ours (std::bad_alloc): one form for tools
     std::fprintf(stderr, "teleopbench: error: %s\n", e.what());
-    return kExitError;
-  } catch (const std::exception& e) {  // not ours (e.g. std::bad_alloc): same form, so tools can parse it
-    std::fprintf(stderr, "teleopbench: error: %s\n", e.what());
-    return kExitError;
+    return tb::cli::kExitError;
   }
   return 0;
 }

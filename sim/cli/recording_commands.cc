@@ -19,6 +19,7 @@
 #include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
 #include "sim/cli/stream_spec.h"
+#include "sim/cli/usage.h"
 
 namespace tb::cli {
 namespace {
@@ -32,8 +33,12 @@ std::int64_t MonotonicNs() {
       .count();
 }
 
-std::unique_ptr<devices::LeaderDevice> MakeDevice(const RecordOptions& options) {
-  const StreamSpec spec = ParseStreamSpec(options.device, "record: --device");
+// A week: longer recordings are split by the user; the bound keeps the tick arithmetic far from overflow.
+constexpr double kMaxRecordDurationS = 7 * 24 * 3600.0;
+constexpr double kMaxRecordRateHz = 10'000.0;
+constexpr double kMaxGripperScale = 1e6;
+
+std::unique_ptr<devices::LeaderDevice> MakeDevice(const StreamSpec& spec, const RecordOptions& options) {
   StreamOptions stream;
   stream.calibration = options.calibration;
   return MakeLeaderDevice(spec, stream);
@@ -48,11 +53,18 @@ double Seconds(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
 }  // namespace
 
 void RunRecord(const RecordOptions& options) {
-  TB_THROW_UNLESS(!options.out.empty(), "record: --out is required");
-  TB_THROW_UNLESS(options.duration_s > 0.0, "record: --duration must be > 0, got ", options.duration_s);
-  TB_THROW_UNLESS(options.rate_hz > 0.0 && options.rate_hz <= 10000.0, "record: --rate must be in (0, 10000], got ",
-                  options.rate_hz);
-  std::unique_ptr<devices::LeaderDevice> device = MakeDevice(options);
+  // Every option is checked, and the device opened, before the output is touched: a bad command line never
+  // replaces a good recording.
+  TB_USAGE_UNLESS(!options.out.empty(), "record: --out is required");
+  TB_USAGE_UNLESS(std::isfinite(options.duration_s) && options.duration_s > 0.0 &&
+                      options.duration_s <= kMaxRecordDurationS,
+                  "record: --duration must be in (0, ", kMaxRecordDurationS, "] s, got ", options.duration_s);
+  TB_USAGE_UNLESS(std::isfinite(options.rate_hz) && options.rate_hz > 0.0 && options.rate_hz <= kMaxRecordRateHz,
+                  "record: --rate must be in (0, ", kMaxRecordRateHz, "], got ", options.rate_hz);
+  const StreamSpec spec = ParseStreamSpec(options.device, "record: --device");
+  CheckOutputIsNotAnInput("record", {"--out", options.out},
+                          {{"--device", spec.path}, {"--calibration", options.calibration}});
+  std::unique_ptr<devices::LeaderDevice> device = MakeDevice(spec, options);
   device->Open();
   device->Activate();
 
@@ -188,8 +200,9 @@ void RunConvert(const ConvertOptions& options) {
   // output a bare path whose extension says its format.
   const StreamSpec in = ParseStreamSpec(options.in, "convert: IN");
   const StreamSpec out = ParseStreamSpec(options.out, "convert: OUT");
-  TB_THROW_UNLESS(in.is_file() && out.is_file() && in.kind != out.kind, "convert: cannot convert '", options.in,
+  TB_USAGE_UNLESS(in.is_file() && out.is_file() && in.kind != out.kind, "convert: cannot convert '", options.in,
                   "' to '", options.out, "'; supported: CSV -> MCAP and MCAP -> CSV");
+  CheckOutputIsNotAnInput("convert", {"OUT", out.path}, {{"IN", in.path}});
   if (in.kind == StreamKind::kCsv) {
     devices::CsvTraceOptions csv;
     csv.device_id = options.device_id;
@@ -203,7 +216,7 @@ void RunConvert(const ConvertOptions& options) {
                  options.out.c_str());
     return;
   }
-  TB_THROW_UNLESS(options.topic.empty() || in.topic.empty() || options.topic == in.topic, "convert: --topic '",
+  TB_USAGE_UNLESS(options.topic.empty() || in.topic.empty() || options.topic == in.topic, "convert: --topic '",
                   options.topic, "' and IN's '#", in.topic, "' disagree");
   devices::McapTraceOptions read;
   read.topic = options.topic.empty() ? in.topic : options.topic;
@@ -225,8 +238,12 @@ void AddRecordingCommands(CLI::App& app) {
                      std::string(kStreamSyntax))
       ->capture_default_str();
   record->add_option("--out", record_options->out, "output .mcap file")->required();
-  record->add_option("--duration", record_options->duration_s, "seconds to record")->capture_default_str();
-  record->add_option("--rate", record_options->rate_hz, "reads per second")->capture_default_str();
+  record->add_option("--duration", record_options->duration_s, "seconds to record")
+      ->capture_default_str()
+      ->check(InRange(0, kMaxRecordDurationS, /*min_open=*/true));
+  record->add_option("--rate", record_options->rate_hz, "reads per second")
+      ->capture_default_str()
+      ->check(InRange(0, kMaxRecordRateHz, /*min_open=*/true));
   record->add_flag("--sim-clock", record_options->sim_clock,
                    "step a simulated clock instead of waiting (records as fast as possible)");
   record->add_option("--source", record_options->source, "topic prefix: <source>/joint_state[_tracked]")
@@ -251,7 +268,8 @@ void AddRecordingCommands(CLI::App& app) {
       ->capture_default_str();
   convert->add_option("--topic", convert_options->topic, "MCAP input topic (default: the */joint_state topic)");
   convert->add_option("--gripper-scale", convert_options->gripper_scale,
-                      "factor on the gripper column (default 0.01 for CSV -> MCAP: percent -> fraction; 100 back)");
+                      "factor on the gripper column (default 0.01 for CSV -> MCAP: percent -> fraction; 100 back)")
+      ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
   convert->add_option("--compression", convert_options->compression, "chunk compression: none | zstd | lz4")
       ->transform(CLI::CheckedTransformer(kCompressions, CLI::ignore_case));
   convert->callback([convert_options] { RunConvert(*convert_options); });

@@ -1,6 +1,5 @@
 #include "sim/cli/retarget_command.h"
 
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -10,11 +9,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string_view>
 #include <utility>
 
+#include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 #include "retarget/graph/graph.h"
 #include "retarget/pipeline/frames_jsonl.h"
@@ -67,40 +67,26 @@ class LineSource {
   std::size_t capacity_ = 0;
 };
 
-// Writes to stdout, or to a temporary file beside the output that Commit() renames into place. Without a Commit
-// (an exception unwinding) the temporary file is removed, so no half-written output is left behind.
+// Writes to stdout, or to a temporary file beside the output (tb::PendingFile) that Commit() renames into place.
+// Without a Commit (an exception unwinding) the temporary file is removed, so no half-written output is left behind.
 class OutputSink {
  public:
-  explicit OutputSink(const std::string& path) : path_(path) {
+  explicit OutputSink(const std::string& path) {
     if (path.empty()) {
       file_ = stdout;
       name_ = "<stdout>";
       return;
     }
-    const std::filesystem::path target(path);
-    temporary_ = (target.parent_path() / ("." + target.filename().string() + "." + std::to_string(::getpid()) +
-                                          ".tmp"))
-                     .string();
-    // O_EXCL: never write through someone else's file; 0666 so that the umask decides, as for any new file.
-    const int fd = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0) {
-      TB_THROW("retarget: cannot create the temporary file '", temporary_, "' for --out '", path,
-               "': ", std::strerror(errno));
-    }
-    file_ = ::fdopen(fd, "wb");
+    pending_.emplace(path, "retarget: --out");
+    file_ = std::fopen(pending_->temporary().c_str(), "wb");
     if (file_ == nullptr) {
-      const int error = errno;
-      ::close(fd);
-      ::unlink(temporary_.c_str());
-      TB_THROW("retarget: cannot open '", temporary_, "': ", std::strerror(error));
+      TB_THROW("retarget: cannot open '", pending_->temporary().string(), "' for --out '", path,
+               "': ", std::strerror(errno));
     }
     name_ = path;
   }
   ~OutputSink() {
-    if (!temporary_.empty() && file_ != nullptr) {  // not committed
-      std::fclose(file_);
-      ::unlink(temporary_.c_str());
-    }
+    if (pending_.has_value() && file_ != nullptr) std::fclose(file_);  // not committed: pending_ removes the file
   }
   OutputSink(const OutputSink&) = delete;
   OutputSink& operator=(const OutputSink&) = delete;
@@ -114,19 +100,9 @@ class OutputSink {
 
   void Commit() {
     Flush();
-    if (temporary_.empty()) return;
-    if (::fsync(::fileno(file_)) != 0) ThrowWriteError();
-    std::FILE* file = std::exchange(file_, nullptr);
-    if (std::fclose(file) != 0) {
-      const int error = errno;
-      ::unlink(temporary_.c_str());
-      TB_THROW("retarget: cannot write '", name_, "': ", std::strerror(error));
-    }
-    if (std::rename(temporary_.c_str(), path_.c_str()) != 0) {
-      const int error = errno;
-      ::unlink(temporary_.c_str());
-      TB_THROW("retarget: cannot rename '", temporary_, "' to '", path_, "': ", std::strerror(error));
-    }
+    if (!pending_.has_value()) return;
+    if (std::fclose(std::exchange(file_, nullptr)) != 0) ThrowWriteError();
+    pending_->Commit();
   }
 
  private:
@@ -134,9 +110,8 @@ class OutputSink {
     TB_THROW("retarget: cannot write '", name_, "': ", std::strerror(errno));
   }
 
-  std::string path_;
   std::string name_;
-  std::string temporary_;  // empty for stdout
+  std::optional<PendingFile> pending_;  // empty for stdout
   std::FILE* file_ = nullptr;
 };
 

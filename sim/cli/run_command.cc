@@ -10,18 +10,35 @@
 #include "retarget/core/error.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "sim/cli/stream_spec.h"
+#include "sim/cli/usage.h"
 #include "sim/loop/run_report.h"
 #include "sim/mujoco/model.h"
 
 namespace tb::cli {
 namespace {
 
+// The bounds of run's numeric flags: wide enough for any sane run, narrow enough that no flag can make the run
+// allocate without limit or never end (the run's memory is checked as a whole by the loop, too).
+constexpr double kMaxDurationS = 24 * 3600.0;
+constexpr double kMinControlRateHz = 1.0;
+constexpr double kMaxControlRateHz = 10'000.0;
+constexpr double kMaxSubsteps = 1000;
+constexpr double kMaxLatencyS = 10.0;
+constexpr double kMaxBurstLength = 100'000;
+constexpr double kMaxNoiseStddev = 10.0;
+constexpr double kMaxGripperScale = 1e6;
+constexpr double kMaxSeed = 9'007'199'254'740'992.0;  // 2^53: every integer up to it is exact in the check's double
+constexpr double kMaxPoseValue = 1e3;
+constexpr double kMaxWorkspaceScale = 100.0;
+constexpr double kMaxIkWeight = 1e6;
+constexpr double kMaxIkIterations = 10'000;
+
 // "joint=value" pairs of --*-offset.
 std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::string>& items, const char* flag) {
   std::vector<std::pair<std::string, double>> offsets;
   for (const std::string& item : items) {
     const std::size_t eq = item.find('=');
-    TB_THROW_UNLESS(eq != std::string::npos && eq > 0, "teleopbench run: ", flag, " '", item,
+    TB_USAGE_UNLESS(eq != std::string::npos && eq > 0, "teleopbench run: ", flag, " '", item,
                     "': expected JOINT=RADIANS, e.g. elbow_flex=0.1");
     std::size_t used = 0;
     double value = 0.0;
@@ -31,8 +48,8 @@ std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::
     } catch (const std::exception&) {
       used = 0;
     }
-    TB_THROW_UNLESS(used == number.size() && used > 0, "teleopbench run: ", flag, " '", item, "': '", number,
-                    "' is not a number");
+    TB_USAGE_UNLESS(used == number.size() && used > 0 && std::isfinite(value), "teleopbench run: ", flag, " '",
+                    item, "': '", number, "' is not a finite number");
     offsets.emplace_back(item.substr(0, eq), value);
   }
   return offsets;
@@ -40,7 +57,7 @@ std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::
 
 std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {
   const StreamSpec spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
-  TB_THROW_UNLESS(spec.kind != StreamKind::kSo101 && spec.kind != StreamKind::kEmulated, "teleopbench run: --stream '",
+  TB_USAGE_UNLESS(spec.kind != StreamKind::kSo101 && spec.kind != StreamKind::kEmulated, "teleopbench run: --stream '",
                   options.stream, "': run steps in sim time, faster than real time, and a live device cannot keep ",
                   "up; record it first (teleopbench record --device ", options.stream,
                   " --out REC.mcap) and run the recording");
@@ -53,13 +70,19 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
 
 void AddFaultOptions(CLI::App* command, const std::string& prefix, loop::FaultConfig& faults,
                      std::vector<std::string>& offsets, const std::string& where) {
-  command->add_option("--" + prefix + "-delay", faults.delay_s, "Fixed latency " + where + " (s)");
-  command->add_option("--" + prefix + "-jitter", faults.jitter_s, "Extra latency, uniform in [0, J] " + where + " (s)");
-  command->add_option("--" + prefix + "-dropout", faults.dropout_probability, "Probability a sample is lost " + where);
+  command->add_option("--" + prefix + "-delay", faults.delay_s, "Fixed latency " + where + " (s)")
+      ->check(InRange(0, kMaxLatencyS));
+  command->add_option("--" + prefix + "-jitter", faults.jitter_s, "Extra latency, uniform in [0, J] " + where + " (s)")
+      ->check(InRange(0, kMaxLatencyS));
+  command->add_option("--" + prefix + "-dropout", faults.dropout_probability, "Probability a sample is lost " + where)
+      ->check(InRange(0, 1));
   command->add_option("--" + prefix + "-burst-prob", faults.burst_probability,
-                      "Probability a sample starts a burst of losses " + where);
-  command->add_option("--" + prefix + "-burst-len", faults.burst_length, "Samples lost per burst");
-  command->add_option("--" + prefix + "-noise", faults.noise_stddev, "Gaussian noise std-dev " + where + " (rad)");
+                      "Probability a sample starts a burst of losses " + where)
+      ->check(InRange(0, 1));
+  command->add_option("--" + prefix + "-burst-len", faults.burst_length, "Samples lost per burst")
+      ->check(InRange(0, kMaxBurstLength));
+  command->add_option("--" + prefix + "-noise", faults.noise_stddev, "Gaussian noise std-dev " + where + " (rad)")
+      ->check(InRange(0, kMaxNoiseStddev));
   command->add_option("--" + prefix + "-offset", offsets, "JOINT=RAD: a constant offset " + where + " (repeatable)");
   command->add_option("--" + prefix + "-flip", faults.sign_flips, "JOINT: invert its sign " + where + " (repeatable)");
 }
@@ -82,40 +105,58 @@ void AddRunCommand(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--gripper-scale", options->gripper_scale,
                       "CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
   command->add_option("--pipeline", options->pipeline,
                       "Pipeline file (default scenes/pipelines/so101_follower_<action>.yaml)");
   command->add_option("--action", options->action, "Action adapter: joint (joint targets) or task (ee_pose + IK)")
       ->capture_default_str();
-  command->add_option("--duration", options->loop.duration_s, "Sim time to run (s)")->capture_default_str();
+  command->add_option("--duration", options->loop.duration_s, "Sim time to run (s)")
+      ->capture_default_str()
+      ->check(InRange(0, kMaxDurationS, /*min_open=*/true));
   command->add_option("--control-rate", options->loop.control_rate_hz, "Control ticks per second of sim time")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(kMinControlRateHz, kMaxControlRateHz));
   command
       ->add_option("--initial-pose", options->loop.initial_pose,
                    "Where the follower starts: leader (at the leader's first sample; task mode: the IK solution of "
                    "the first command), zero, or a keyframe of the scene (so101_follower: home, rest)")
       ->capture_default_str();
   command->add_option("--score-from", options->score_from_s,
-                      "Settle window: score from S seconds on (default 0 with --initial-pose leader, 1 otherwise)");
-  command->add_option("--substeps", options->loop.substeps, "mj_step calls per tick (0: control period / timestep)")
-      ->capture_default_str();
+                      "Settle window: score from S seconds on (default 0 with --initial-pose leader, 1 otherwise)")
+      ->check(InRange(0, kMaxDurationS));
+  command
+      ->add_option("--substeps", options->loop.substeps,
+                   "mj_step calls per tick (0: control period / timestep); substeps x timestep must equal the "
+                   "control period, so that sim time stays the clock")
+      ->capture_default_str()
+      ->check(InRange(0, kMaxSubsteps));
   AddFaultOptions(command, "device", options->loop.device_faults, options->device_offsets,
                   "between the device and the graph");
   AddFaultOptions(command, "actuator", options->loop.actuator_faults, options->actuator_offsets,
                   "between the graph and the actuators");
-  command->add_option("--seed", options->loop.device_faults.seed, "Seed of the fault injection")->capture_default_str();
+  command->add_option("--seed", options->loop.device_faults.seed, "Seed of the fault injection")
+      ->capture_default_str()
+      ->check(InRange(0, kMaxSeed));
   command->add_option("--x-fl", options->x_fl, "Task mode: leader base in the follower base, x y z qx qy qz qw")
-      ->expected(7);
+      ->expected(7)
+      ->check(InRange(-kMaxPoseValue, kMaxPoseValue));
   command->add_option("--workspace-scale", options->loop.task.workspace_scale, "Task mode: leader -> follower scale")
-      ->capture_default_str();
-  command->add_option("--ik-damping", options->loop.task.ik.damping, "Task mode: DLS damping")->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0, kMaxWorkspaceScale, /*min_open=*/true));
+  command->add_option("--ik-damping", options->loop.task.ik.damping, "Task mode: DLS damping")
+      ->capture_default_str()
+      ->check(InRange(0, kMaxIkWeight));
   command->add_option("--ik-iterations", options->loop.task.ik.max_iterations, "Task mode: IK iterations per tick")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(1, kMaxIkIterations));
   command->add_option("--ik-position-weight", options->loop.task.ik.position_weight, "Task mode: 1/m")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0, kMaxIkWeight));
   command->add_option("--ik-orientation-weight", options->loop.task.ik.orientation_weight,
                       "Task mode: 1/rad (0: position only)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0, kMaxIkWeight));
   command->add_option("--gripper-input", options->gripper_input,
                       "Task mode: the action's gripper value: closedness ([0, 1]) or signed ([-1, 1])")
       ->capture_default_str();
@@ -126,8 +167,9 @@ void AddRunCommand(CLI::App& app) {
 }
 
 void RunClosedLoop(RunOptions options) {
-  options.loop.action_mode = loop::ParseActionMode(options.action);
-  TB_THROW_UNLESS(options.gripper_input == "closedness" || options.gripper_input == "signed",
+  options.loop.action_mode =
+      ParseFlagValue("teleopbench run: --action", [&] { return loop::ParseActionMode(options.action); });
+  TB_USAGE_UNLESS(options.gripper_input == "closedness" || options.gripper_input == "signed",
                   "teleopbench run: --gripper-input must be 'closedness' or 'signed', got '", options.gripper_input, "'");
   options.loop.task.gripper_input =
       options.gripper_input == "signed" ? sim::GripperInput::kSigned : sim::GripperInput::kClosedness;
@@ -141,17 +183,20 @@ void RunClosedLoop(RunOptions options) {
 
   options.loop.score_from_s = options.score_from_s.value_or(
       options.loop.initial_pose == "leader" ? 0.0 : kSettleWindowAwayFromLeaderS);
-  TB_THROW_UNLESS(std::isfinite(options.loop.score_from_s) && options.loop.score_from_s >= 0 &&
+  TB_USAGE_UNLESS(std::isfinite(options.loop.score_from_s) && options.loop.score_from_s >= 0 &&
                       options.loop.score_from_s < options.loop.duration_s,
                   "teleopbench run: --score-from must be in [0, --duration = ", options.loop.duration_s, "), got ",
                   options.loop.score_from_s);
 
+  const StreamSpec stream_spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
+  CheckOutputIsNotAnInput("teleopbench run", {"--out", options.out},
+                          {{"--scene", options.scene}, {"--pipeline", options.pipeline},
+                           {"--stream", stream_spec.path}},
+                          /*output_is_folder=*/true);
+  loop::CheckRunOutputFolder(options.out, "teleopbench run: --out");  // before the run, not after it
+
   const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset});
-  try {  // the CLI is a catch site: the loop's message gains the flag's name
-    loop::CheckInitialPose(options.loop.initial_pose, model);
-  } catch (const std::exception& error) {
-    TB_THROW("teleopbench run: --initial-pose: ", error.what());
-  }
+  ParseFlagValue("teleopbench run: --initial-pose", [&] { loop::CheckInitialPose(options.loop.initial_pose, model); });
   retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
   std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
   loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);

@@ -7,6 +7,7 @@
 #include "devices/replay/joint_trace.h"
 #include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
+#include "sim/cli/usage.h"
 
 namespace tb::cli {
 namespace {
@@ -23,11 +24,13 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
   const std::string_view kind = text.substr(0, colon);
   const std::string_view argument = colon == std::string_view::npos ? std::string_view() : text.substr(colon + 1);
   auto need_argument = [&](std::string_view what) {
-    TB_THROW_UNLESS(!argument.empty(), flag, " '", text, "': ", kind, ": needs ", what, "; expected ", kStreamSyntax);
+    TB_USAGE_UNLESS(!argument.empty(), flag, " '", text, "': ", kind, ": needs ", what, "; expected ", kStreamSyntax);
   };
   if (kind == "synthetic") {
     spec.kind = StreamKind::kSynthetic;
-    if (colon != std::string_view::npos) spec.profile = devices::ParseLeaderProfile(argument);
+    if (colon != std::string_view::npos) {
+      spec.profile = ParseFlagValue(flag, [&] { return devices::ParseLeaderProfile(argument); });
+    }
   } else if (kind == "csv") {
     need_argument("a file");
     spec.kind = StreamKind::kCsv;
@@ -51,7 +54,7 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
     spec.kind = StreamKind::kMcap;
     spec.path = std::string(text);
   } else {
-    TB_THROW(flag, " '", text, "': not a stream; expected ", kStreamSyntax);
+    throw UsageError(internal::Concat(flag, " '", text, "': not a stream; expected ", kStreamSyntax));
   }
   return spec;
 }

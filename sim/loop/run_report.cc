@@ -2,9 +2,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <cstdio>
+#include <numbers>
 #include <sstream>
 
 #include "retarget/core/atomic_file.h"
@@ -198,9 +199,8 @@ std::string LagCell(const scoring::LagEstimate& lag) {
 
 void WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
                      const ClosedLoop& loop, const scoring::RunScores& scores) {
-  std::error_code error;
-  std::filesystem::create_directories(directory, error);
-  TB_THROW_UNLESS(!error, "WriteRunOutputs(): cannot create '", directory.string(), "': ", error.message());
+  CheckRunOutputFolder(directory, "WriteRunOutputs()");
+  PendingDirectory folder(directory, "WriteRunOutputs()");
 
   const ClosedLoopConfig& config = loop.config();
   json report;
@@ -224,8 +224,27 @@ void WriteRunOutputs(const std::filesystem::path& directory, const RunDescriptio
                            {"ticks_per_second", loop.stats().wall_time_s > 0
                                                     ? static_cast<double>(loop.stats().ticks) / loop.stats().wall_time_s
                                                     : 0.0}};
-  WriteFileAtomically(directory / "report.json", report.dump(2) + "\n", "WriteRunOutputs()");
-  WriteFileAtomically(directory / "timeseries.csv", TimeseriesCsv(loop), "WriteRunOutputs()");
+  WriteFileAtomically(folder.temporary() / kRunOutputFiles[0], report.dump(2) + "\n", "WriteRunOutputs()");
+  WriteFileAtomically(folder.temporary() / kRunOutputFiles[1], TimeseriesCsv(loop), "WriteRunOutputs()");
+  folder.Commit();
+}
+
+void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_view flag) {
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(directory, error);
+  if (!std::filesystem::exists(status)) return;
+  TB_THROW_UNLESS(std::filesystem::is_directory(status), flag, " '", directory.string(),
+                  "' exists and is not a folder");
+  std::filesystem::directory_iterator it(directory, error);
+  TB_THROW_UNLESS(!error, flag, " '", directory.string(), "': cannot list it: ", error.message());
+  for (; it != std::filesystem::directory_iterator(); it.increment(error)) {
+    TB_THROW_UNLESS(!error, flag, " '", directory.string(), "': cannot list it: ", error.message());
+    const std::string name = it->path().filename().string();
+    const bool ours = std::find(kRunOutputFiles.begin(), kRunOutputFiles.end(), name) != kRunOutputFiles.end();
+    TB_THROW_UNLESS(ours, flag, " '", directory.string(), "' holds '", name,
+                    "', which a run does not write; the outputs replace the folder as a whole, so name a new or "
+                    "empty folder (or one an earlier run wrote)");
+  }
 }
 
 std::string FormatSummary(const ClosedLoop& loop, const scoring::RunScores& scores) {

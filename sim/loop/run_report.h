@@ -4,9 +4,11 @@
 // warnings, fault counts), timeseries.csv (t, leader, command and follower per joint, EE errors) and the summary
 // table printed at the end.
 
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 
 #include "sim/loop/closed_loop.h"
 #include "sim/scoring/recorder.h"
@@ -16,8 +18,18 @@ namespace tb::loop {
 /// What the report echoes of the run's set-up besides the loop config (file paths, names, the CLI line).
 using RunDescription = std::map<std::string, std::string>;
 
-/// Writes report.json and timeseries.csv into `directory` (created if needed), each atomically (a temporary file
-/// renamed into place). @throws std::exception naming the file on I/O failure.
+/// The files a run writes into its output folder.
+inline constexpr std::array<std::string_view, 2> kRunOutputFiles = {"report.json", "timeseries.csv"};
+
+/// Checks that `directory` can take a run's outputs: it does not exist yet, or it is a folder that holds only files a
+/// run writes (kRunOutputFiles), since the new outputs replace the folder as a whole. `flag` names it in messages.
+/// @throws std::exception naming the folder and the first foreign entry otherwise.
+void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_view flag);
+
+/// Writes report.json and timeseries.csv into a temporary folder beside `directory` and swaps it in as a whole
+/// (tb::PendingDirectory), so that a reader never sees a new report beside an old time series, and a failure leaves
+/// the previous outputs as they were. Runs CheckRunOutputFolder first.
+/// @throws std::exception naming the file or folder on I/O failure.
 void WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
                      const ClosedLoop& loop, const scoring::RunScores& scores);
 

@@ -76,26 +76,27 @@ check_outputs "$work/task" 201
   2>"$work/trace.err" || fail "--stream recordings/so101_bipu_startled.csv exited with $?: $(cat "$work/trace.err")"
 check_outputs "$work/trace" 201
 
-# expect_error NAME TEXT ARGS...: exits 1 with exactly one stderr line that contains TEXT.
+# expect_error NAME CODE TEXT ARGS...: exits CODE (2: a usage error, 1: any other) with exactly one stderr line that
+# contains TEXT.
 expect_error() {
-  local name=$1 text=$2
-  shift 2
+  local name=$1 code=$2 text=$3
+  shift 3
   local rc=0
   "$bin" run "$@" >/dev/null 2>"$work/$name.err" || rc=$?
-  [[ $rc -eq 1 ]] || fail "$name: expected exit 1, got $rc: $(cat "$work/$name.err")"
+  [[ $rc -eq $code ]] || fail "$name: expected exit $code, got $rc: $(cat "$work/$name.err")"
   [[ $(wc -l <"$work/$name.err") -eq 1 ]] || fail "$name: expected one stderr line, got: $(cat "$work/$name.err")"
   grep -qF -- "$text" "$work/$name.err" || fail "$name: stderr does not name '$text': $(cat "$work/$name.err")"
 }
 
-expect_error missing_trace nope.csv --duration 2 --stream nope.csv --out "$work/missing"
-expect_error bad_offset --device-offset --duration 2 --device-offset bogus --out "$work/bad_offset"
-expect_error txt_stream "--stream 'trace.txt': not a stream; expected" --duration 2 --stream trace.txt \
+expect_error missing_trace 1 nope.csv --duration 2 --stream nope.csv --out "$work/missing"
+expect_error bad_offset 2 --device-offset --duration 2 --device-offset bogus --out "$work/bad_offset"
+expect_error txt_stream 2 "--stream 'trace.txt': not a stream; expected" --duration 2 --stream trace.txt \
   --out "$work/txt_stream"
-expect_error live_stream "a live device cannot keep up; record it first" --duration 2 --stream emulated \
+expect_error live_stream 2 "a live device cannot keep up; record it first" --duration 2 --stream emulated \
   --out "$work/live_stream"
-expect_error bad_pose "--initial-pose: initial pose 'sofa' is not one of [leader, zero, home, rest]" --duration 2 \
+expect_error bad_pose 2 "--initial-pose: initial pose 'sofa' is not one of [leader, zero, home, rest]" --duration 2 \
   --initial-pose sofa --out "$work/bad_pose"
-expect_error bad_window "--score-from must be in [0, --duration = 2)" --duration 2 --score-from 2 --out "$work/bad_window"
+expect_error bad_window 2 "--score-from must be in [0, --duration = 2)" --duration 2 --score-from 2 --out "$work/bad_window"
 [[ ! -e $work/missing && ! -e $work/bad_offset && ! -e $work/bad_pose && ! -e $work/bad_window ]] ||
   fail "a failed run left an output directory"
 

@@ -74,7 +74,7 @@ TEST(ConvertTest, McapToCsvAndErrors) {
   // A failed conversion leaves no output behind.
   const std::string never = ScratchPath("never.mcap");
   EXPECT_THAT([&] { RunConvert({.in = ScratchPath("missing.csv"), .out = never}); },
-              ThrowsMessage<tb::Error>(HasSubstr("cannot open")));
+              ThrowsMessage<tb::Error>(HasSubstr("missing.csv': no such file")));
   EXPECT_FALSE(std::filesystem::exists(never));
 }
 

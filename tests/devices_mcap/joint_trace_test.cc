@@ -158,7 +158,15 @@ TEST(CsvTraceTest, FormatErrorsNameFileAndLine) {
   EXPECT_THAT([&] { LoadCsvTrace(path); }, ThrowsMessage<tb::Error>(HasSubstr("column 'a' is not a number: 'x'")));
   WriteText(path, "t_s,a\n0.1,inf\n");
   EXPECT_THAT([&] { LoadCsvTrace(path); }, ThrowsMessage<tb::Error>(HasSubstr("column 'a' is not finite")));
-  EXPECT_THAT([&] { LoadCsvTrace(ScratchPath("missing.csv")); }, ThrowsMessage<tb::Error>(HasSubstr("cannot open")));
+  EXPECT_THAT([&] { LoadCsvTrace(ScratchPath("missing.csv")); },
+              ThrowsMessage<tb::Error>(HasSubstr("cannot read CSV trace '" + ScratchPath("missing.csv") +
+                                                 "': no such file")));
+  // A blank line is where something was deleted: refused, not skipped.
+  WriteText(path, "t_s,a\n0.1,1\n\n0.2,2\n");
+  EXPECT_THAT([&] { LoadCsvTrace(path); },
+              ThrowsMessage<tb::Error>(HasSubstr("'" + path + "' line 3: blank; a trace has one sample per line")));
+  WriteText(path, "t_s,a,b,a\n0.1,1,2,3\n");
+  EXPECT_THAT([&] { LoadCsvTrace(path); }, ThrowsMessage<tb::Error>(HasSubstr("line 1: joint 'a' appears twice")));
 }
 
 JointTrace FourSamples() {

@@ -159,7 +159,10 @@ TEST(McapReaderTest, BadMagicAndTrailingBytes) {
   EXPECT_THAT([&] { McapReader::FromBytes(bytes, "x.mcap"); },
               ThrowsMessage<tb::Error>(HasSubstr("'x.mcap': corrupt at byte offset 0: not an MCAP file")));
   EXPECT_THAT([&] { McapReader::Open(ScratchPath("missing.mcap")); },
-              ThrowsMessage<tb::Error>(HasSubstr("cannot open")));
+              ThrowsMessage<tb::Error>(HasSubstr("cannot read MCAP file '" + ScratchPath("missing.mcap") +
+                                                 "': no such file")));
+  EXPECT_THAT([&] { McapReader::Open("/dev/zero"); },  // it would never end
+              ThrowsMessage<tb::Error>(HasSubstr("'/dev/zero': not a regular file")));
 }
 
 TEST(McapReaderTest, TruncatedAfterAChunkIsRecovered) {

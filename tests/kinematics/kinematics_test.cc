@@ -464,12 +464,12 @@ TEST(JacobianTest, PrismaticColumnIsTheWorldAxis) {
 TEST(KinematicsErrorTest, MissingFile) {
   const std::string path = ::testing::TempDir() + "tb_kinematics_does_not_exist.urdf";
   EXPECT_THAT([&] { Model::FromUrdfFile(path); },
-              ThrowsMessage<tb::Error>(HasSubstr("cannot open URDF file '" + path + "': no such file")));
+              ThrowsMessage<tb::Error>(HasSubstr("cannot read URDF file '" + path + "': no such file")));
 }
 
 TEST(KinematicsErrorTest, DirectoryIsNotAFile) {
   const std::string path = std::filesystem::path(::testing::TempDir()).string();
-  EXPECT_THAT([&] { Model::FromUrdfFile(path); }, ThrowsMessage<tb::Error>(HasSubstr("not a regular file")));
+  EXPECT_THAT([&] { Model::FromUrdfFile(path); }, ThrowsMessage<tb::Error>(HasSubstr("it is a folder, not a file")));
 }
 
 TEST(KinematicsErrorTest, MalformedXml) {

@@ -197,9 +197,9 @@ TEST_F(ParameterFileTest, LoadMissingFileNamesIt) {  // upstream returns False /
   const std::filesystem::path file = dir_.path() / "missing.json";
   EXPECT_THAT([&] { LoadParameterFile(state_, file); },
               ThrowsMessage<tb::Error>(
-                  HasSubstr("LoadParameterFile(): " + file.string() + ": no such file")));
+                  HasSubstr("LoadParameterFile(): cannot read parameter file '" + file.string() + "': no such file")));
   EXPECT_THAT([&] { LoadParameterFile(state_, dir_.path()); },
-              ThrowsMessage<tb::Error>(HasSubstr("is a directory")));
+              ThrowsMessage<tb::Error>(HasSubstr("it is a folder, not a file")));
 }
 
 TEST_F(ParameterFileTest, LoadMalformedFileNamesIt) {

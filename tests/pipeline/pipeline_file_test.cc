@@ -151,8 +151,7 @@ TEST(PipelineFileTest, JsonErrorsHaveLinesToo) {
 
 TEST(PipelineFileTest, MissingFile) {
   EXPECT_THAT([] { LoadPipelineFile("no/such/p.yaml"); },
-              ThrowsMessage<Error>(HasSubstr("LoadPipelineFile(): cannot open 'no/such/p.yaml': No such file or "
-                                             "directory")));
+              ThrowsMessage<Error>(HasSubstr("LoadPipelineFile(): cannot read pipeline 'no/such/p.yaml': no such file")));
 }
 
 TEST(PipelineFileTest, YamlSyntaxErrorHasItsLine) {

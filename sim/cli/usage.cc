@@ -1,0 +1,82 @@
+#include "sim/cli/usage.h"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <system_error>
+
+namespace tb::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The path with every existing part resolved (links, "..", "."); a part that does not exist yet is kept as spelt.
+fs::path Resolved(const std::string& path) {
+  std::error_code error;
+  fs::path resolved = fs::weakly_canonical(fs::absolute(path, error), error);
+  return error ? fs::absolute(path) : resolved;
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  std::error_code error;
+  if (fs::exists(a, error) && fs::exists(b, error)) {
+    const bool same = fs::equivalent(a, b, error);  // the same inode, whatever the names
+    if (!error) return same;
+  }
+  return Resolved(a) == Resolved(b);
+}
+
+bool IsInside(const std::string& path, const std::string& folder) {
+  const fs::path inner = Resolved(path);
+  const fs::path outer = Resolved(folder);
+  auto o = outer.begin();
+  auto i = inner.begin();
+  for (; o != outer.end(); ++o, ++i) {
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+std::string FormatLimit(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+CLI::Validator InRange(double min, double max, bool min_open) {
+  const std::string range = (min_open ? "(" : "[") + FormatLimit(min) + ", " + FormatLimit(max) + "]";
+  return CLI::Validator(
+      [=](const std::string& text) -> std::string {
+        double value = 0.0;
+        std::size_t used = 0;
+        try {  // this is the CLI: std::stod's exceptions become the flag's message
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size()) return "'" + text + "' is not a number";
+        const bool above_min = min_open ? value > min : value >= min;
+        if (!std::isfinite(value) || !above_min || value > max) {
+          return "must be in " + range + ", got " + text;
+        }
+        return {};
+      },
+      "in " + range);
+}
+
+void CheckOutputIsNotAnInput(std::string_view caller, const NamedPath& output, const std::vector<NamedPath>& inputs,
+                             bool output_is_folder) {
+  if (output.path.empty() || output.path == "-") return;
+  for (const NamedPath& input : inputs) {
+    if (input.path.empty() || input.path == "-") continue;
+    TB_USAGE_UNLESS(!SameFile(output.path, input.path), caller, ": ", output.flag, " '", output.path,
+                    "' is the same file as ", input.flag, " '", input.path, "'; writing it would destroy the input");
+    TB_USAGE_UNLESS(!output_is_folder || !IsInside(input.path, output.path), caller, ": ", output.flag, " '",
+                    output.path, "' holds ", input.flag, " '", input.path,
+                    "'; the outputs replace that folder as a whole, which would destroy the input");
+  }
+}
+
+}  // namespace tb::cli
