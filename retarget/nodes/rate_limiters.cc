@@ -148,6 +148,41 @@ Eigen::Quaterniond LimitOrientationStep(const Eigen::Quaterniond& previous, cons
   return Eigen::Quaterniond(composed.coeffs() / norm);
 }
 
+// ---- RateLimiterLatch ----
+
+namespace internal {
+
+void RateLimiterLatch::ResetIfNewEpisode(const ComputeContext& context) {
+  if (!context.reset) return;
+  // A fresh episode: clamping against the stale pre-reset command would slew the arm across the workspace.
+  latched_ = false;
+  last_time_ns_.reset();
+  rejections_ = 0;
+}
+
+void RateLimiterLatch::Latch(std::int64_t now_ns) {
+  latched_ = true;
+  last_time_ns_ = now_ns;
+  rejections_ = 0;
+}
+
+double RateLimiterLatch::Dt(std::int64_t now_ns, const RateLimiterConfig& config) const {
+  return ClampedDt(last_time_ns_, now_ns, config);
+}
+
+bool RateLimiterLatch::ShouldReject(bool anomalous, const std::optional<int>& cap) {
+  if (anomalous) {
+    ++rejections_;
+    // Refuse the frame and advance nothing, as for a dropped frame.
+    if (!cap.has_value() || rejections_ <= *cap) return true;
+    // The cap tripped: the far input persists, so it is a new target rather than a glitch. Accept it, clamped.
+  }
+  rejections_ = 0;
+  return false;
+}
+
+}  // namespace internal
+
 // ---- EePoseRateLimiter ----
 
 EePoseRateLimiter::EePoseRateLimiter(std::string name, RateLimiterConfig config)
@@ -187,7 +222,7 @@ bool EePoseRateLimiter::IsAnomalous(const Eigen::Vector3d& position,
 }
 
 void EePoseRateLimiter::EmitLast(GroupBuffer& output) const {
-  if (!latched_) return;  // nothing emitted yet: the output stays absent
+  if (!latch_.latched()) return;  // nothing emitted yet: the output stays absent
   const std::span<float> pose = output.mutable_array<float>(kPoseSlot);
   pose[0] = static_cast<float>(last_position_.x());
   pose[1] = static_cast<float>(last_position_.y());
@@ -199,12 +234,7 @@ void EePoseRateLimiter::EmitLast(GroupBuffer& output) const {
 }
 
 void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) {
-  if (context.reset) {
-    // A fresh episode: clamping against the stale pre-reset pose would slew the arm across the workspace.
-    latched_ = false;
-    last_time_ns_.reset();
-    rejections_ = 0;
-  }
+  latch_.ResetIfNewEpisode(context);
   const GroupBuffer& input = inputs[0];
   GroupBuffer& output = outputs[0];
   if (!input.present()) {
@@ -220,31 +250,22 @@ void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, 
   const std::optional<Eigen::Quaterniond> orientation = NormalizedQuaternion(pose[3], pose[4], pose[5], pose[6]);
   const std::int64_t now_ns = context.graph_time.real_time_ns;
 
-  if (!latched_) {
+  if (!latch_.latched()) {
     if (!orientation.has_value()) return;  // nothing sane to latch: stay absent
-    latched_ = true;
+    latch_.Latch(now_ns);
     last_position_ = position;
     last_orientation_ = *orientation;
     last_input_position_ = position;
     last_input_orientation_ = *orientation;
-    last_time_ns_ = now_ns;
-    rejections_ = 0;
     EmitLast(output);
     return;
   }
 
-  const double dt = ClampedDt(last_time_ns_, now_ns, config_);
-  if (IsAnomalous(position, orientation, dt)) {
-    ++rejections_;
-    const std::optional<int>& cap = config_.max_consecutive_rejections;
-    if (!cap.has_value() || rejections_ <= *cap) {
-      // Refuse the frame and advance nothing, as for a dropped frame.
-      EmitLast(output);
-      return;
-    }
-    // The cap tripped: the far input persists, so it is a new target rather than a glitch. Accept it, clamped.
+  const double dt = latch_.Dt(now_ns, config_);
+  if (latch_.ShouldReject(IsAnomalous(position, orientation, dt), config_.max_consecutive_rejections)) {
+    EmitLast(output);
+    return;
   }
-  rejections_ = 0;
 
   last_position_ = LimitPositionStep(last_position_, position, config_.max_linear_velocity * dt);
   if (orientation.has_value()) {
@@ -253,7 +274,7 @@ void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, 
     last_input_orientation_ = *orientation;
   }
   last_input_position_ = position;
-  last_time_ns_ = now_ns;
+  latch_.Accept(now_ns);
   EmitLast(output);
 }
 
@@ -316,16 +337,12 @@ JointRateLimiter::JointRateLimiter(std::string name, std::vector<std::string> jo
 }
 
 void JointRateLimiter::EmitLast(GroupBuffer& output) const {
-  if (!latched_) return;  // nothing emitted yet: the output stays absent
+  if (!latch_.latched()) return;  // nothing emitted yet: the output stays absent
   for (std::size_t i = 0; i < last_targets_.size(); ++i) output.set_float(i, last_targets_[i]);
 }
 
 void JointRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) {
-  if (context.reset) {
-    latched_ = false;
-    last_time_ns_.reset();
-    rejections_ = 0;
-  }
+  latch_.ResetIfNewEpisode(context);
   const GroupBuffer& input = inputs[0];
   GroupBuffer& output = outputs[0];
   if (!input.present()) {
@@ -342,34 +359,27 @@ void JointRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, c
   }
   const std::int64_t now_ns = context.graph_time.real_time_ns;
 
-  if (!latched_) {
-    latched_ = true;
+  if (!latch_.latched()) {
+    latch_.Latch(now_ns);
     std::copy(scratch_.begin(), scratch_.end(), last_targets_.begin());
     std::copy(scratch_.begin(), scratch_.end(), last_input_targets_.begin());
-    last_time_ns_ = now_ns;
-    rejections_ = 0;
     EmitLast(output);
     return;
   }
 
-  const double dt = ClampedDt(last_time_ns_, now_ns, config_);
+  const double dt = latch_.Dt(now_ns, config_);
+  bool anomalous = false;
   if (config_.reject_joint_velocity.has_value()) {
+    // Against the last accepted input, as the EE limiter.
     const double max_input_step = *config_.reject_joint_velocity * dt;
-    bool anomalous = false;
     for (std::size_t i = 0; i < n && !anomalous; ++i) {
       anomalous = std::abs(scratch_[i] - last_input_targets_[i]) > max_input_step;
     }
-    if (anomalous) {
-      ++rejections_;
-      const std::optional<int>& cap = config_.max_consecutive_rejections;
-      if (!cap.has_value() || rejections_ <= *cap) {
-        EmitLast(output);
-        return;
-      }
-      // The cap tripped: accept the persistent new target, clamped.
-    }
   }
-  rejections_ = 0;
+  if (latch_.ShouldReject(anomalous, config_.max_consecutive_rejections)) {
+    EmitLast(output);
+    return;
+  }
 
   for (std::size_t i = 0; i < n; ++i) {
     const double max_step = limits_[i] * dt;
@@ -379,7 +389,7 @@ void JointRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, c
                                                    : last_targets_[i] + std::min(std::max(delta, -max_step), max_step);
     last_input_targets_[i] = scratch_[i];
   }
-  last_time_ns_ = now_ns;
+  latch_.Accept(now_ns);
   EmitLast(output);
 }
 

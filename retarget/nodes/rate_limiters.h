@@ -75,6 +75,41 @@ Eigen::Vector3d LimitPositionStep(const Eigen::Vector3d& previous, const Eigen::
 Eigen::Quaterniond LimitOrientationStep(const Eigen::Quaterniond& previous, const Eigen::Quaterniond& target,
                                         double max_angle);
 
+namespace internal {
+
+/// The baseline both limiters keep apart from their poses or targets: whether a first frame has latched, the stamp
+/// of the last accepted frame, and the run of refused frames. The reset, dt and reject-or-give-up rules of the
+/// header comment live here, so the two nodes cannot drift apart. Never allocates.
+class RateLimiterLatch {
+ public:
+  /// Whether a first valid frame has latched since construction or the last reset; the owner's last-command state
+  /// is meaningful only then.
+  bool latched() const { return latched_; }
+
+  /// On context.reset, forgets the baseline, so the next valid frame latches as the first one.
+  void ResetIfNewEpisode(const ComputeContext& context);
+
+  /// The first valid frame, at now_ns, becomes the baseline.
+  void Latch(std::int64_t now_ns);
+
+  /// ClampedDt() of now_ns since the last accepted frame.
+  double Dt(std::int64_t now_ns, const RateLimiterConfig& config) const;
+
+  /// Whether to refuse this frame: true for an anomalous frame until `cap` of them came in a row (for ever when
+  /// cap is unset). False for a sane frame, or when the cap trips; either way the run starts again.
+  bool ShouldReject(bool anomalous, const std::optional<int>& cap);
+
+  /// A frame at now_ns was accepted (clamped or not): it is the time baseline from now on.
+  void Accept(std::int64_t now_ns) { last_time_ns_ = now_ns; }
+
+ private:
+  bool latched_ = false;
+  std::optional<std::int64_t> last_time_ns_;
+  std::int64_t rejections_ = 0;  // 64-bit: with no cap it counts for as long as the anomaly lasts
+};
+
+}  // namespace internal
+
 /// Bounds the linear and angular velocity of an absolute 7-D end-effector pose.
 ///
 /// Input "ee_pose" (optional) and output "ee_pose" (optional, see the header comment): group "ee_pose" with one
@@ -106,13 +141,11 @@ class EePoseRateLimiter final : public Node {
   // Limits are written by the parameter sync functions, on the compute thread.
   RateLimiterConfig config_;
 
-  bool latched_ = false;  // the fields below are meaningful only when latched_
+  internal::RateLimiterLatch latch_;  // the fields below are meaningful only when latch_.latched()
   Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();           // last emitted
   Eigen::Quaterniond last_orientation_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d last_input_position_ = Eigen::Vector3d::Zero();     // last accepted input
   Eigen::Quaterniond last_input_orientation_ = Eigen::Quaterniond::Identity();
-  std::optional<std::int64_t> last_time_ns_;
-  std::int64_t rejections_ = 0;  // 64-bit: with no cap it counts for as long as the anomaly lasts
 };
 
 /// Bounds the per-joint velocity of a named joint-target group.
@@ -148,12 +181,10 @@ class JointRateLimiter final : public Node {
   std::vector<double> limits_;        // per joint: its override, else config_.max_joint_velocity
   std::vector<char> has_override_;    // per joint
 
-  bool latched_ = false;  // the fields below are meaningful only when latched_
+  internal::RateLimiterLatch latch_;  // the two fields below are meaningful only when latch_.latched()
   std::vector<double> last_targets_;        // last emitted
   std::vector<double> last_input_targets_;  // last accepted input
   std::vector<double> scratch_;             // this frame's input, sized at construction so Compute never allocates
-  std::optional<std::int64_t> last_time_ns_;
-  std::int64_t rejections_ = 0;
 };
 
 }  // namespace tb::retarget

@@ -312,15 +312,13 @@ void ClosedLoop::Run() {
 // Joint mode, on the first leader frame: every scored joint with a leader reference goes to the leader's value in
 // its units, clamped to its range, at rest, with its target there too, so the first tick starts still.
 void ClosedLoop::PlaceAtLeader() {
-  std::span<double> qpos = data_.qpos();
   std::span<double> qvel = data_.qvel();
-  std::span<double> ctrl = data_.ctrl();
   for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
     const LeaderReference& reference = scored_leader_[j];
     if (reference.leader_index < 0 || leader_valid_[static_cast<std::size_t>(reference.leader_index)] == 0) continue;
     const double q = std::clamp(reference.Map(leader_values_), lower_[j], upper_[j]);
-    qpos[static_cast<std::size_t>(scored_qpos_[j])] = q;
-    ctrl[static_cast<std::size_t>(scored_actuator_[j])] = q;
+    data_.qpos(scored_qpos_[j]) = q;
+    data_.ctrl(scored_actuator_[j]) = q;
   }
   std::fill(qvel.begin(), qvel.end(), 0.0);
   sim::Forward(model_, data_);
@@ -334,12 +332,9 @@ void ClosedLoop::PlaceAtFirstCommand(std::span<const double> action) {
   for (int solve = 0; solve < kPlacementSolves; ++solve) {
     if (task_action_->Apply(action, data_).ik.status == sim::IkStatus::kConverged) break;
   }
-  std::span<double> qpos = data_.qpos();
   std::span<double> qvel = data_.qvel();
-  std::span<const double> ctrl = data_.ctrl();
   for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
-    qpos[static_cast<std::size_t>(scored_qpos_[j])] =
-        std::clamp(ctrl[static_cast<std::size_t>(scored_actuator_[j])], lower_[j], upper_[j]);
+    data_.qpos(scored_qpos_[j]) = std::clamp(data_.ctrl(scored_actuator_[j]), lower_[j], upper_[j]);
   }
   std::fill(qvel.begin(), qvel.end(), 0.0);
   sim::Forward(model_, data_);
@@ -437,16 +432,15 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
 
 // 6. The record: the scored joints for the recorder, the chain joints for the end-effector poses.
 void ClosedLoop::RecordTick(std::int64_t t_ns) {
-  std::span<const double> ctrl = data_.ctrl();
-  std::span<const double> qpos = data_.qpos();
+  const sim::Data& data = data_;
   for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
-    command_[j] = ctrl[static_cast<std::size_t>(scored_actuator_[j])];
-    follower_[j] = qpos[static_cast<std::size_t>(scored_qpos_[j])];
+    command_[j] = data.ctrl(scored_actuator_[j]);
+    follower_[j] = data.qpos(scored_qpos_[j]);
     if (scored_leader_[j].leader_index >= 0) leader_scored_[j] = scored_leader_[j].Map(leader_values_);
   }
   const std::size_t unscored = chain_unscored_qpos_.size();
   for (std::size_t u = 0; u < unscored; ++u) {
-    chain_unscored_[tick_count_ * unscored + u] = qpos[static_cast<std::size_t>(chain_unscored_qpos_[u])];
+    chain_unscored_[tick_count_ * unscored + u] = data.qpos(chain_unscored_qpos_[u]);
   }
   if (task_action_) task_target_[tick_count_] = current_task_target_;
   recorder_->Record(scoring::TickRecord{.t_ns = t_ns,

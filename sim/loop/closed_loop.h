@@ -185,8 +185,8 @@ class ClosedLoop {
   std::unique_ptr<scoring::Recorder> recorder_;
   std::vector<std::string> leader_joints_;  // device joints, in the order of the device link
   std::vector<std::string> scored_joints_;
-  std::vector<int> scored_actuator_;        // per scored joint: actuator id
-  std::vector<int> scored_qpos_;            // per scored joint: qpos address
+  std::vector<sim::ActuatorId> scored_actuator_;  // per scored joint: its actuator
+  std::vector<sim::QposAddress> scored_qpos_;     // per scored joint: its qpos address
   // The leader in the follower's units, per scored joint: offset + gain * leader_values_[index]; index -1: none.
   struct LeaderReference {
     int leader_index = -1;
@@ -200,7 +200,7 @@ class ClosedLoop {
   std::vector<std::string> leader_omitted_;  // per scored joint: why it has no leader reference, or empty
   std::vector<double> lower_, upper_;        // per scored joint: its joint range (placement clamps to it)
   std::vector<int> chain_scored_;            // per chain joint: index into the scored joints, or -1
-  std::vector<int> chain_unscored_qpos_;     // the qpos address of each chain joint that is not scored
+  std::vector<sim::QposAddress> chain_unscored_qpos_;  // the qpos address of each chain joint that is not scored
   std::vector<int> scored_action_;           // joint mode, per scored joint: index into the action
   ClosedLoopStats stats_;
   // Per-tick scratch, sized once.

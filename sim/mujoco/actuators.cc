@@ -15,18 +15,19 @@ ActuatorMap::ActuatorMap(const Model& model) : source_(model.source()) {
   for (int a = 0; a < m->nu; ++a) {
     if (!internal::IsJointPositionActuator(m, a)) continue;
     JointActuator entry;
-    entry.actuator_id = a;
-    entry.joint_id = m->actuator_trnid[2 * a];
-    entry.joint_name = m->names + m->name_jntadr[entry.joint_id];
+    const int joint = m->actuator_trnid[2 * a];
+    entry.actuator_id = ActuatorId{a};
+    entry.joint_id = JointId{joint};
+    entry.joint_name = m->names + m->name_jntadr[joint];
     entry.actuator_name = m->names + m->name_actuatoradr[a];
-    entry.qpos_address = m->jnt_qposadr[entry.joint_id];
-    entry.dof_address = m->jnt_dofadr[entry.joint_id];
+    entry.qpos_address = QposAddress{m->jnt_qposadr[joint]};
+    entry.dof_address = DofAddress{m->jnt_dofadr[joint]};
     const bool ctrl_limited = m->actuator_ctrllimited[a] != 0;
     entry.ctrl_lower = ctrl_limited ? m->actuator_ctrlrange[2 * a] : -kInf;
     entry.ctrl_upper = ctrl_limited ? m->actuator_ctrlrange[2 * a + 1] : kInf;
-    const bool joint_limited = m->jnt_limited[entry.joint_id] != 0;
-    entry.joint_lower = joint_limited ? m->jnt_range[2 * entry.joint_id] : -kInf;
-    entry.joint_upper = joint_limited ? m->jnt_range[2 * entry.joint_id + 1] : kInf;
+    const bool joint_limited = m->jnt_limited[joint] != 0;
+    entry.joint_lower = joint_limited ? m->jnt_range[2 * joint] : -kInf;
+    entry.joint_upper = joint_limited ? m->jnt_range[2 * joint + 1] : kInf;
     TB_THROW_UNLESS(Find(entry.joint_name) == nullptr, "sim::ActuatorMap: '", source_,
                     "' has more than one position actuator on joint '", entry.joint_name, "'");
     actuators_.push_back(std::move(entry));

@@ -17,10 +17,10 @@ namespace tb::sim {
 struct JointActuator {
   std::string joint_name;     ///< the MuJoCo joint it drives
   std::string actuator_name;  ///< its own name (may be empty in the file)
-  int actuator_id = -1;       ///< index into ctrl
-  int joint_id = -1;          ///< MuJoCo joint id
-  int qpos_address = -1;      ///< the joint's position in qpos
-  int dof_address = -1;       ///< the joint's position in qvel
+  ActuatorId actuator_id;     ///< index into ctrl
+  JointId joint_id;           ///< MuJoCo joint id
+  QposAddress qpos_address;   ///< the joint's position in qpos
+  DofAddress dof_address;     ///< the joint's position in qvel
   double ctrl_lower = 0.0;    ///< ctrlrange, rad or m (-inf/+inf when the actuator is not ctrl-limited)
   double ctrl_upper = 0.0;
   double joint_lower = 0.0;   ///< joint range, rad or m (-inf/+inf when the joint is not limited)

@@ -30,7 +30,7 @@ GhostPoser::GhostPoser(const Model& model, std::vector<std::string> joint_names,
                     "sim::GhostPoser: leader joint '", name, "' is not a hinge or slide joint of '", model.source(),
                     "'; leader joints: ", FormatNameList(joint_names_), "; model joints: ",
                     FormatNameList(model_joints));
-    qpos_address_.push_back(m->jnt_qposadr[*id]);
+    qpos_address_.push_back(QposAddress{m->jnt_qposadr[*id]});
   }
   for (int b = 1; b < m->nbody; ++b) {
     const std::string name = m->names + m->name_bodyadr[b];
@@ -98,7 +98,7 @@ void GhostPoser::PoseGhost(std::span<const double> q, Data& data) {
     if (!std::isfinite(value)) return;
   }
   mjData* s = scratch_->data.raw();
-  for (std::size_t i = 0; i < q.size(); ++i) s->qpos[qpos_address_[i]] = q[i];
+  for (std::size_t i = 0; i < q.size(); ++i) s->qpos[qpos_address_[i].value] = q[i];
   for (const int b : chain_bodies_) BodyKinematics(b);
   mjData* d = data.raw();
   for (std::size_t i = 0; i < follower_body_.size(); ++i) {

@@ -48,7 +48,7 @@ class GhostPoser {
   std::uint64_t model_id_;
   const mjModel_* model_;
   std::vector<std::string> joint_names_;
-  std::vector<int> qpos_address_;
+  std::vector<QposAddress> qpos_address_;
   std::vector<int> follower_body_;  // body ids
   std::vector<int> ghost_mocap_;    // mocap ids of the matching ghost bodies
   std::vector<int> chain_bodies_;   // the ghosted bodies and their ancestors, parents first

@@ -81,7 +81,8 @@ DifferentialIk::DifferentialIk(const Model& model, IkConfig config)
   if (config_.joints.empty()) {
     const ActuatorMap actuators(model);
     for (const JointActuator& entry : actuators.actuators()) {
-      if (std::find(chain.begin(), chain.end(), entry.joint_id) != chain.end()) joints.push_back(entry.joint_id);
+      const int joint = entry.joint_id.value;
+      if (std::find(chain.begin(), chain.end(), joint) != chain.end()) joints.push_back(joint);
     }
     std::sort(joints.begin(), joints.end(),
               [m](int a, int b) { return m->jnt_qposadr[a] < m->jnt_qposadr[b]; });
@@ -99,8 +100,8 @@ DifferentialIk::DifferentialIk(const Model& model, IkConfig config)
   constexpr double kInf = std::numeric_limits<double>::infinity();
   for (const int j : joints) {
     joint_names_.emplace_back(m->names + m->name_jntadr[j]);
-    qpos_address_.push_back(m->jnt_qposadr[j]);
-    dof_address_.push_back(m->jnt_dofadr[j]);
+    qpos_address_.push_back(QposAddress{m->jnt_qposadr[j]});
+    dof_address_.push_back(DofAddress{m->jnt_dofadr[j]});
     const bool limited = m->jnt_limited[j] != 0;
     lower_.push_back(limited ? m->jnt_range[2 * j] : -kInf);
     upper_.push_back(limited ? m->jnt_range[2 * j + 1] : kInf);
@@ -125,7 +126,7 @@ void DifferentialIk::SetBackground(const Data& data) {
 
 void DifferentialIk::Kinematics(std::span<const double> q) {
   mjData* d = ws_->scratch.raw();
-  for (std::size_t i = 0; i < q.size(); ++i) d->qpos[qpos_address_[i]] = q[i];
+  for (std::size_t i = 0; i < q.size(); ++i) d->qpos[qpos_address_[i].value] = q[i];
   mj_kinematics(model_, d);
   mj_comPos(model_, d);  // mj_jacSite reads cdof and subtree_com
 }
@@ -182,7 +183,7 @@ IkResult DifferentialIk::Solve(const Pose& X_WT, std::span<double> q) {
     mj_jacSite(model_, d, ws_->jacp.data(), ws_->jacr.data(), site_id_);
     for (std::size_t i = 0; i < num_joints(); ++i) {
       const auto column = static_cast<Eigen::Index>(i);
-      const auto dof = static_cast<std::size_t>(dof_address_[i]);
+      const auto dof = static_cast<std::size_t>(dof_address_[i].value);
       for (std::size_t r = 0; r < 3; ++r) {
         ws_->Jw(static_cast<Eigen::Index>(r), column) = wp * ws_->jacp[r * nv + dof];
         ws_->Jw(static_cast<Eigen::Index>(3 + r), column) = wr * ws_->jacr[r * nv + dof];

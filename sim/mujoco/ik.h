@@ -79,7 +79,7 @@ class DifferentialIk {
   const std::vector<double>& lower_limits() const { return lower_; }
   const std::vector<double>& upper_limits() const { return upper_; }
   /// Each solver joint's address in qpos.
-  const std::vector<int>& qpos_addresses() const { return qpos_address_; }
+  const std::vector<QposAddress>& qpos_addresses() const { return qpos_address_; }
 
   /// Copies the whole configuration (qpos) of `data` into the scratch state, so joints the solver does not move
   /// (the gripper, free objects) sit where they are in the simulation. Does not allocate.
@@ -102,8 +102,8 @@ class DifferentialIk {
   IkConfig config_;
   int site_id_ = -1;
   std::vector<std::string> joint_names_;
-  std::vector<int> qpos_address_;
-  std::vector<int> dof_address_;
+  std::vector<QposAddress> qpos_address_;
+  std::vector<DofAddress> dof_address_;
   std::vector<double> lower_;
   std::vector<double> upper_;
   std::unique_ptr<Workspace> ws_;

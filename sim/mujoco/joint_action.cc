@@ -36,7 +36,6 @@ ActionApplyResult JointAction::Apply(std::span<const double> action, Data& data,
                   excess.size(), " entries; expected none or ", labels_.size());
   TB_DEMAND(data.model_id() == model_id_);
   ActionApplyResult result;
-  const std::span<double> ctrl = data.ctrl();
   for (std::size_t i = 0; i < action.size(); ++i) {
     const double value = action[i];
     if (!excess.empty()) excess[i] = 0.0;
@@ -49,7 +48,7 @@ ActionApplyResult JointAction::Apply(std::span<const double> action, Data& data,
       ++result.clamped;
       if (!excess.empty()) excess[i] = value - clamped;
     }
-    ctrl[static_cast<std::size_t>(actuator_ids_[i])] = clamped;
+    data.ctrl(actuator_ids_[i]) = clamped;
   }
   return result;
 }

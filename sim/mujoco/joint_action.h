@@ -32,7 +32,7 @@ class JointAction {
   const std::vector<std::string>& labels() const { return labels_; }
   std::size_t size() const { return labels_.size(); }
   /// The actuator id (index into ctrl) of action entry i.
-  const std::vector<int>& actuator_ids() const { return actuator_ids_; }
+  const std::vector<ActuatorId>& actuator_ids() const { return actuator_ids_; }
 
   /// Writes action[i] (rad or m) to ctrl[actuator_ids()[i]], clamped to the ctrlrange; non-finite entries are
   /// skipped and counted. When `excess` is given (size() entries), excess[i] is how far action[i] lay beyond its
@@ -46,7 +46,7 @@ class JointAction {
  private:
   std::uint64_t model_id_;
   std::vector<std::string> labels_;
-  std::vector<int> actuator_ids_;
+  std::vector<ActuatorId> actuator_ids_;
   std::vector<double> lower_;
   std::vector<double> upper_;
 };

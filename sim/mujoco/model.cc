@@ -245,6 +245,31 @@ std::span<const double> Data::qvel() const { return {data_->qvel, static_cast<st
 std::span<double> Data::ctrl() { return {data_->ctrl, static_cast<std::size_t>(nu_)}; }
 std::span<const double> Data::ctrl() const { return {data_->ctrl, static_cast<std::size_t>(nu_)}; }
 
+double& Data::qpos(QposAddress address) {
+  TB_DEMAND(address.value >= 0 && address.value < nq_);
+  return data_->qpos[address.value];
+}
+double Data::qpos(QposAddress address) const {
+  TB_DEMAND(address.value >= 0 && address.value < nq_);
+  return data_->qpos[address.value];
+}
+double& Data::qvel(DofAddress address) {
+  TB_DEMAND(address.value >= 0 && address.value < nv_);
+  return data_->qvel[address.value];
+}
+double Data::qvel(DofAddress address) const {
+  TB_DEMAND(address.value >= 0 && address.value < nv_);
+  return data_->qvel[address.value];
+}
+double& Data::ctrl(ActuatorId actuator) {
+  TB_DEMAND(actuator.value >= 0 && actuator.value < nu_);
+  return data_->ctrl[actuator.value];
+}
+double Data::ctrl(ActuatorId actuator) const {
+  TB_DEMAND(actuator.value >= 0 && actuator.value < nu_);
+  return data_->ctrl[actuator.value];
+}
+
 void Step(const Model& model, Data& data) {
   TB_DEMAND(data.model_id() == model.id());
   mj_step(model.raw(), data.raw());

@@ -37,6 +37,30 @@ struct mjData_;
 
 namespace tb::sim {
 
+/// MuJoCo's actuator id, the index into ctrl; typed so no other MuJoCo index can stand in for it.
+struct ActuatorId {
+  int value = -1;
+  friend bool operator==(ActuatorId, ActuatorId) = default;
+};
+
+/// MuJoCo's joint id, the index into the model's jnt_* arrays; typed so it is never used as a qpos or qvel index.
+struct JointId {
+  int value = -1;
+  friend bool operator==(JointId, JointId) = default;
+};
+
+/// A joint's first entry in qpos (jnt_qposadr); typed apart from DofAddress, which differs once nq != nv.
+struct QposAddress {
+  int value = -1;
+  friend bool operator==(QposAddress, QposAddress) = default;
+};
+
+/// A joint's first entry in qvel (jnt_dofadr); typed apart from QposAddress, which differs once nq != nv.
+struct DofAddress {
+  int value = -1;
+  friend bool operator==(DofAddress, DofAddress) = default;
+};
+
 /// Installs teleopbench's MuJoCo error and warning handlers (see the error policy above). Idempotent and
 /// thread-safe; every loader calls it, so explicit calls are only needed before using MuJoCo some other way.
 void InstallMujocoHandlers();
@@ -140,6 +164,16 @@ class Data {
   /// Actuator controls (nu x 1), MuJoCo's ctrl; for a position actuator the target position (rad or m).
   std::span<double> ctrl();
   std::span<const double> ctrl() const;
+
+  /// One element of qpos, qvel or ctrl by typed index. Do not allocate.
+  /// @pre the index is in range for this data's model (checked; aborts otherwise: an id from another model or an
+  ///      unset id is an internal bug, the same policy as a Data of another Model).
+  double& qpos(QposAddress address);
+  double qpos(QposAddress address) const;
+  double& qvel(DofAddress address);
+  double qvel(DofAddress address) const;
+  double& ctrl(ActuatorId actuator);
+  double ctrl(ActuatorId actuator) const;
 
   /// The MuJoCo data, for code inside sim/ that includes <mujoco/mujoco.h>. Never null.
   mjData_* raw() { return data_.get(); }

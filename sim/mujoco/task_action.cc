@@ -61,10 +61,8 @@ TaskAction::TaskAction(const Model& model, TaskActionConfig config)
 void TaskAction::Seed(const Data& data) {
   TB_DEMAND(data.model_id() == model_id_);
   ik_.SetBackground(data);
-  const std::span<const double> qpos = data.qpos();
   for (std::size_t i = 0; i < q_.size(); ++i) {
-    q_[i] = std::clamp(qpos[static_cast<std::size_t>(ik_.qpos_addresses()[i])], ik_.lower_limits()[i],
-                       ik_.upper_limits()[i]);
+    q_[i] = std::clamp(data.qpos(ik_.qpos_addresses()[i]), ik_.lower_limits()[i], ik_.upper_limits()[i]);
   }
 }
 
@@ -98,7 +96,6 @@ TaskActionResult TaskAction::Apply(std::span<const double> action, Data& data) {
   TB_DEMAND(data.model_id() == model_id_);
   TaskActionResult result;
   result.gripper_ctrl = std::numeric_limits<double>::quiet_NaN();
-  const std::span<double> ctrl = data.ctrl();
 
   bool pose_finite = true;
   for (std::size_t i = 0; i < 7; ++i) pose_finite = pose_finite && std::isfinite(action[i]);
@@ -109,7 +106,7 @@ TaskActionResult TaskAction::Apply(std::span<const double> action, Data& data) {
       for (std::size_t i = 0; i < q_.size(); ++i) {
         const double target = std::clamp(q_[i], arm_ctrl_lower_[i], arm_ctrl_upper_[i]);
         if (target != q_[i]) ++result.apply.clamped;
-        ctrl[static_cast<std::size_t>(arm_actuator_ids_[i])] = target;
+        data.ctrl(arm_actuator_ids_[i]) = target;
       }
     }
   } else {
@@ -119,7 +116,7 @@ TaskActionResult TaskAction::Apply(std::span<const double> action, Data& data) {
   if (has_gripper_) {
     if (std::isfinite(action[7])) {
       result.gripper_ctrl = MapGripper(action[7]);
-      ctrl[static_cast<std::size_t>(gripper_actuator_id_)] = result.gripper_ctrl;
+      data.ctrl(gripper_actuator_id_) = result.gripper_ctrl;
     } else {
       result.apply.non_finite += 1;
     }

@@ -91,11 +91,11 @@ class TaskAction {
   TaskActionConfig config_;
   DifferentialIk ik_;
   std::vector<double> q_;
-  std::vector<int> arm_actuator_ids_;
+  std::vector<ActuatorId> arm_actuator_ids_;
   std::vector<double> arm_ctrl_lower_;
   std::vector<double> arm_ctrl_upper_;
   bool has_gripper_ = false;
-  int gripper_actuator_id_ = -1;
+  ActuatorId gripper_actuator_id_;  // set when has_gripper_
   double gripper_open_ = 0.0;
   double gripper_closed_ = 0.0;
   std::array<double, 4> quat_FL_{1, 0, 0, 0};   // w, x, y, z (normalized)

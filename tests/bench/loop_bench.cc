@@ -94,7 +94,7 @@ void BM_BareMjStepTick(benchmark::State& state) {
   profile.center = SyntheticLeaderCenter(model, profile);
   retarget::Graph graph = pipeline::LoadPipelineFile(Repo(tb::testing::kSo101JointPipeline));
   const retarget::Node& retargeter = graph.FindNode("leader_joints");
-  std::vector<int> qpos_address;  // per actuator (they are in the profile's joint order)
+  std::vector<sim::QposAddress> qpos_address;  // per actuator (they are in the profile's joint order)
   std::vector<retarget::DeviceJointAffine> affine;
   const sim::ActuatorMap actuators(model);
   for (const sim::JointActuator& actuator : actuators.actuators()) {
@@ -110,7 +110,7 @@ void BM_BareMjStepTick(benchmark::State& state) {
         ctrl[i] = affine[i].offset + affine[i].gain * devices::ProfileValue(profile, i, t);
       }
       if (k == 0) {  // the loop's start: the follower placed where its first target is
-        for (std::size_t i = 0; i < ctrl.size(); ++i) data.qpos()[static_cast<std::size_t>(qpos_address[i])] = ctrl[i];
+        for (std::size_t i = 0; i < ctrl.size(); ++i) data.qpos(qpos_address[i]) = ctrl[i];
         sim::Forward(model, data);
       }
       for (int s = 0; s < substeps; ++s) sim::Step(model, data);

@@ -37,12 +37,32 @@ TEST_F(ActionTest, JointActionWritesCtrlByNameClamped) {
   const ActionApplyResult result = action.Apply(values, data);
   EXPECT_EQ(result.clamped, 1u);
   EXPECT_EQ(result.non_finite, 1u);
-  EXPECT_EQ(data.ctrl()[static_cast<std::size_t>(actuators.Get("gripper").actuator_id)], 0.5);
-  EXPECT_EQ(data.ctrl()[static_cast<std::size_t>(actuators.Get("shoulder_pan").actuator_id)], 1.91986);
-  EXPECT_EQ(data.ctrl()[static_cast<std::size_t>(actuators.Get("elbow_flex").actuator_id)], 0.0);
+  EXPECT_EQ(data.ctrl(actuators.Get("gripper").actuator_id), 0.5);
+  EXPECT_EQ(data.ctrl(actuators.Get("shoulder_pan").actuator_id), 1.91986);
+  EXPECT_EQ(data.ctrl(actuators.Get("elbow_flex").actuator_id), 0.0);
   const std::array<double, 2> short_action = {0.0, 0.0};
   EXPECT_THAT([&] { (void)action.Apply(short_action, data); },
               ::testing::ThrowsMessage<tb::Error>(HasSubstr("expected 3, got 2")));
+}
+
+TEST_F(ActionTest, TypedAccessorsAddressTheSameElementsAsTheSpans) {
+  const Model model = Model::FromFile(Repo(testing::kSo101Scene));
+  Data data(model);
+  const ActuatorMap actuators(model);
+  // elbow_flex is not the first actuator, so an offset mistake would show.
+  const JointActuator& a = actuators.Get("elbow_flex");
+  ASSERT_GT(a.actuator_id.value, 0);
+  data.ctrl(a.actuator_id) = 0.25;
+  data.qpos(a.qpos_address) = -0.5;
+  data.qvel(a.dof_address) = 1.5;
+  EXPECT_EQ(data.ctrl()[static_cast<std::size_t>(a.actuator_id.value)], 0.25);
+  EXPECT_EQ(data.qpos()[static_cast<std::size_t>(a.qpos_address.value)], -0.5);
+  EXPECT_EQ(data.qvel()[static_cast<std::size_t>(a.dof_address.value)], 1.5);
+  const Data& view = data;
+  EXPECT_EQ(view.ctrl(a.actuator_id), 0.25);
+  EXPECT_EQ(view.qpos(a.qpos_address), -0.5);
+  EXPECT_EQ(view.qvel(a.dof_address), 1.5);
+  EXPECT_EQ(JointAction(model, {"elbow_flex"}).actuator_ids().front(), a.actuator_id);
 }
 
 TEST_F(ActionTest, UnmappedLabelsListBothSides) {
@@ -112,7 +132,7 @@ TEST_F(ActionTest, TaskActionTracksAnEePoseOnTheFollower) {
   for (int i = 0; i < 750; ++i) Step(model, data);
   EXPECT_FALSE(TakeWarnings(data).any());
   const ActuatorMap actuators(model);
-  EXPECT_NEAR(data.qpos()[static_cast<std::size_t>(actuators.Get("elbow_flex").qpos_address)], 0.6, 3e-3);
+  EXPECT_NEAR(data.qpos(actuators.Get("elbow_flex").qpos_address), 0.6, 3e-3);
 
   // A non-finite pose holds the arm targets.
   const std::vector<double> ctrl_before(data.ctrl().begin(), data.ctrl().end());

@@ -86,7 +86,7 @@ TEST_F(SceneTest, So101SiteMatchesUrdfGripperFrame) {
       const kin::Joint& joint = urdf.joint(kin::JointIndex{i});
       const double value = std::uniform_real_distribution<double>(joint.lower, joint.upper)(rng);
       q[static_cast<Eigen::Index>(i)] = value;
-      d->qpos[actuators.Get(joint.name).qpos_address] = value;
+      d->qpos[actuators.Get(joint.name).qpos_address.value] = value;
     }
     kin::ForwardKinematics(urdf, fk, q);
     mj_kinematics(m, d);
@@ -158,7 +158,7 @@ TEST_F(SceneTest, DefaultPresetHoldsAStaticTarget) {
   EXPECT_FALSE(TakeWarnings(data).any());
   const ActuatorMap actuators(model);
   for (std::size_t i = 0; i < kSo101Joints.size(); ++i) {
-    const double q = data.qpos()[static_cast<std::size_t>(actuators.Get(kSo101Joints[i]).qpos_address)];
+    const double q = data.qpos(actuators.Get(kSo101Joints[i]).qpos_address);
     EXPECT_NEAR(q, target[i], kHoldTolRad) << kSo101Joints[i];
   }
 }
@@ -181,7 +181,7 @@ TEST_F(SceneTest, GhostFollowsTheLeaderAndLeavesDynamicsAlone) {
   Data posed(model);
   const ActuatorMap actuators(model);
   for (std::size_t i = 0; i < kSo101Joints.size(); ++i) {
-    posed.qpos()[static_cast<std::size_t>(actuators.Get(kSo101Joints[i]).qpos_address)] = leader[i];
+    posed.qpos(actuators.Get(kSo101Joints[i]).qpos_address) = leader[i];
   }
   Forward(model, posed);
   Forward(model, with_ghost);

@@ -55,13 +55,13 @@ StepResponse MeasureStep(const std::string& preset, const std::string& joint) {
   Data data(model);
   const ActuatorMap actuators(model);
   const JointActuator& actuator = actuators.Get(joint);
-  const auto q = [&] { return data.qpos()[static_cast<std::size_t>(actuator.qpos_address)]; };
-  const auto qdot = [&] { return data.qvel()[static_cast<std::size_t>(actuator.dof_address)]; };
+  const auto q = [&] { return data.qpos(actuator.qpos_address); };
+  const auto qdot = [&] { return data.qvel(actuator.dof_address); };
   const int settle_steps = static_cast<int>(std::lround(kSettleBeforeS / model.timestep()));
   const int record_steps = static_cast<int>(std::lround(kRecordS / model.timestep()));
   for (int s = 0; s < settle_steps; ++s) Step(model, data);
   const double start = q();
-  data.ctrl()[static_cast<std::size_t>(actuator.actuator_id)] += kStepRad;
+  data.ctrl(actuator.actuator_id) += kStepRad;
   const double target = start + kStepRad;
   StepResponse response;
   double t10 = NAN, t90 = NAN, peak = start, peak_speed = 0.0, last_outside = 0.0;
