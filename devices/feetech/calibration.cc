@@ -88,7 +88,11 @@ Calibration ParseCalibrationJson(std::string_view text, const std::string& sourc
                                                               "range_max"};
   Calibration calibration;
   std::set<int> ids;
-  for (const auto& [name, value] : json.items()) {
+  for (const auto& item : json.items()) {
+    // Named references rather than a structured binding: the lambda below captures them, which clang only allows
+    // for structured bindings from version 16.
+    const std::string& name = item.key();
+    const nlohmann::json& value = item.value();
     TB_THROW_UNLESS(value.is_object(), where, ": motor '", name, "' is not an object");
     for (const auto& [key, field_value] : value.items()) {
       TB_THROW_UNLESS(std::find(kFields.begin(), kFields.end(), key) != kFields.end(), where, ": motor '", name,

@@ -5,12 +5,17 @@
 // src/core/schema/fbs/joint_state.fbs): joints are keyed by name, so their order on the wire does not matter.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace tb {
+
+/// The most joints one frame may carry (a humanoid with two dexterous hands has about 80): input readers refuse
+/// more, so a hostile frame cannot make every per-joint search quadratic.
+inline constexpr std::size_t kMaxJointsPerFrame = 1024;
 
 /// One named degree of freedom as read from a device.
 struct JointSample {

@@ -128,6 +128,9 @@ void JointStateRetargeter::ConfigureEePoseMode(const JointStateRetargeterConfig&
                   *config.ee_link, "' not found in URDF '", *config.urdf_path, "'; its links are ",
                   FormatNameList(model_->link_names()));
   ee_link_ = model_->FindLink(*config.ee_link);
+  TB_THROW_UNLESS(!model_->ChainJoints(ee_link_).empty(), "JointStateRetargeter(): node '", node, "': ee_link '",
+                  *config.ee_link, "' has no movable joint between it and the URDF root '",
+                  model_->link_name(kin::LinkIndex{0}), "', so its pose would never change; name the end effector");
 
   // A chain joint the device does not drive would sit at zero for ever: refuse it.
   std::vector<std::string> missing;

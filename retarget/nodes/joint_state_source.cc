@@ -1,6 +1,8 @@
 #include "retarget/nodes/joint_state_source.h"
 
 #include <cmath>
+#include <string_view>
+#include <unordered_set>
 #include <utility>
 
 #include "retarget/core/error.h"
@@ -21,11 +23,13 @@ JointStateSource::JointStateSource(std::string name, JointStateSourceConfig conf
     : Node(std::move(name)), config_(std::move(config)), wire_index_hint_(config_.joint_names.size(), 0) {
   TB_THROW_UNLESS(!config_.joint_names.empty(), "JointStateSource(): node '", this->name(),
                   "': joint_names is empty; list the device joints to emit");
-  for (std::size_t i = 0; i < config_.joint_names.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      TB_THROW_UNLESS(config_.joint_names[i] != config_.joint_names[j], "JointStateSource(): node '", this->name(),
-                      "': joint '", config_.joint_names[i], "' is listed twice in joint_names");
-    }
+  TB_THROW_UNLESS(config_.joint_names.size() <= kMaxJointsPerFrame, "JointStateSource(): node '", this->name(),
+                  "': joint_names lists ", config_.joint_names.size(), " joints; a frame holds at most ",
+                  kMaxJointsPerFrame);
+  std::unordered_set<std::string_view> seen;
+  for (const std::string& joint : config_.joint_names) {
+    TB_THROW_UNLESS(seen.insert(joint).second, "JointStateSource(): node '", this->name(), "': joint '", joint,
+                    "' is listed twice in joint_names");
   }
   AddInput(std::string(kDeviceInput),
            GroupType("deviceio_joint_state_output", {SlotType::JointStateFrame("joint_state")}), /*optional=*/true);

@@ -1,6 +1,9 @@
 #include "retarget/nodes/tensor_reorderer.h"
 
 #include <algorithm>
+#include <string_view>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "retarget/core/error.h"
@@ -16,11 +19,17 @@ TensorReordererInputType ParseTensorReordererInputType(std::string_view type) {
 TensorReorderer::TensorReorderer(std::string name, TensorReordererConfig config)
     : Node(std::move(name)), config_(std::move(config)) {
   const std::string& node = this->name();
+  // Every check below is linear (hash sets), so a hostile pipeline with huge lists cannot make loading quadratic.
+  std::unordered_set<std::string_view> input_names;
+  // Each element label -> where it comes from: the first input that lists it, as upstream's lookup finds it.
+  std::unordered_map<std::string_view, Source> label_sources;
   for (std::size_t i = 0; i < config_.inputs.size(); ++i) {
     const TensorReordererInput& input = config_.inputs[i];
-    for (std::size_t j = 0; j < i; ++j) {
-      TB_THROW_UNLESS(config_.inputs[j].name != input.name, "TensorReorderer(): node '", node, "': input '",
-                      input.name, "' is configured twice");
+    TB_THROW_UNLESS(input_names.insert(input.name).second, "TensorReorderer(): node '", node, "': input '",
+                    input.name, "' is configured twice");
+    const bool is_array = input.type == TensorReordererInputType::kArray;
+    for (std::size_t e = 0; e < input.elements.size(); ++e) {
+      label_sources.try_emplace(input.elements[e], Source{i, e, is_array});
     }
     if (input.type == TensorReordererInputType::kArray) {
       GroupType group(input.name, {SlotType::Array(std::string(kArrayInputSlot), DType::kFloat32,
@@ -28,29 +37,25 @@ TensorReorderer::TensorReorderer(std::string name, TensorReordererConfig config)
       AddInput(input.name, std::move(group), /*optional=*/false);
     } else {
       // Scalar elements are labels of a named group, so connecting checks the upstream names and their order.
-      for (std::size_t a = 0; a < input.elements.size(); ++a) {
-        for (std::size_t b = 0; b < a; ++b) {
-          TB_THROW_UNLESS(input.elements[a] != input.elements[b], "TensorReorderer(): node '", node,
-                          "': scalar input '", input.name, "' lists element '", input.elements[a], "' twice");
-        }
+      std::unordered_set<std::string_view> elements;
+      for (const std::string& element : input.elements) {
+        TB_THROW_UNLESS(elements.insert(element).second, "TensorReorderer(): node '", node, "': scalar input '",
+                        input.name, "' lists element '", element, "' twice");
       }
       AddInput(input.name, GroupType::NamedScalars(input.name, input.elements), /*optional=*/false);
     }
   }
 
   sources_.reserve(config_.output_order.size());
+  std::unordered_set<std::string_view> emitted;
   for (const std::string& label : config_.output_order) {
-    bool found = false;
-    for (std::size_t i = 0; i < config_.inputs.size() && !found; ++i) {
-      const std::vector<std::string>& elements = config_.inputs[i].elements;
-      auto it = std::find(elements.begin(), elements.end(), label);
-      if (it != elements.end()) {
-        sources_.push_back(Source{i, static_cast<std::size_t>(it - elements.begin()),
-                                  config_.inputs[i].type == TensorReordererInputType::kArray});
-        found = true;
-      }
-    }
-    if (!found) {
+    // Upstream would emit the value twice; an action with two entries of one joint is a typo, not a design.
+    TB_THROW_UNLESS(emitted.insert(label).second, "TensorReorderer(): node '", node, "': output_order lists label '",
+                    label, "' twice; each action entry names its own element");
+    const auto source = label_sources.find(label);
+    if (source != label_sources.end()) {
+      sources_.push_back(source->second);
+    } else {
       std::vector<std::string> labels;
       for (const TensorReordererInput& input : config_.inputs) {
         labels.insert(labels.end(), input.elements.begin(), input.elements.end());

@@ -6,7 +6,7 @@
 // Input line (one JSON object; a blank line is an error):
 //   {"t_ns": 1000, "reset": false, "state": "running",
 //    "inputs": {"<leaf node id>": {"<input name>": VALUE or null}}}
-//   t_ns    required integer; the frame's GraphTime (both sim_time_ns and real_time_ns)
+//   t_ns    required integer; the frame's GraphTime (both sim_time_ns and real_time_ns); it increases line by line
 //   reset   optional bool, default false (a one-frame pulse)
 //   state   optional "running" | "paused" | "stopped" | "unknown", default "running"
 //   inputs  optional, default {}. Keys are leaf node ids, then their input names. null, or leaving an input out,
@@ -32,6 +32,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,12 +49,18 @@ inline constexpr std::string_view kNaN = "NaN";
 inline constexpr std::string_view kInfinity = "Infinity";
 inline constexpr std::string_view kNegativeInfinity = "-Infinity";
 
+/// The longest input line read (a frame of kMaxJointsPerFrame joints takes about 100 KB).
+inline constexpr std::size_t kMaxFrameLineBytes = std::size_t{16} << 20;  // 16 MiB
+
 /// Fills a graph's leaf inputs from input lines.
 class FrameReader {
  public:
   /// Keeps a reference to `graph`, which must outlive the reader. `source_name` stands for the frames in messages
   /// (a file name, or "<stdin>").
   FrameReader(retarget::Graph& graph, std::string source_name);
+  ~FrameReader();
+  FrameReader(const FrameReader&) = delete;
+  FrameReader& operator=(const FrameReader&) = delete;
 
   /// Parses one input line (without its line break; a trailing '\r' is whitespace) and writes the graph's leaf
   /// inputs: every leaf input is made absent first, then the given ones are filled. `line_number` is 1-based.
@@ -77,8 +85,9 @@ class FrameReader {
   std::vector<Leaf> leaves_;
   std::vector<std::string> leaf_names_;      // for messages
   std::vector<std::string> non_leaf_names_;  // to explain why a connected node cannot be fed
-  std::vector<std::vector<std::string>> open_objects_;  // keys seen per open JSON object, to reject repeats
-  std::size_t depth_ = 0;
+  class RepeatedKeyFinder;
+  std::unique_ptr<RepeatedKeyFinder> repeated_keys_;  // its key sets reused from line to line
+  std::optional<std::int64_t> last_t_ns_;  // of the last line read whole: times must increase
 };
 
 /// Formats a graph's outputs as output lines.

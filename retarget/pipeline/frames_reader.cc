@@ -9,7 +9,9 @@
 #include <limits>
 #include <optional>
 #include <span>
+#include <unordered_set>
 #include <utility>
+#include <vector>
 
 #include "retarget/core/error.h"
 
@@ -243,6 +245,10 @@ void ReadJointStateFrame(const json& value, JointStateFrame& frame, std::int64_t
   const auto joints = value.find("joints");
   if (joints == value.end()) where.Fail("", "key 'joints' is missing; expected a list of joints");
   if (!joints->is_array()) where.Expected(" key 'joints'", "a list of joints", *joints);
+  if (joints->size() > kMaxJointsPerFrame) {
+    where.Fail(" key 'joints'", internal::Concat(joints->size(), " joints; a frame holds at most ",
+                                                 kMaxJointsPerFrame));
+  }
   frame.joints.resize(joints->size());  // within capacity after the first frames: no allocation
   for (std::size_t j = 0; j < joints->size(); ++j) {
     const json& joint = (*joints)[j];
@@ -272,6 +278,16 @@ void ReadJointStateFrame(const json& value, JointStateFrame& frame, std::int64_t
       if (!valid->is_boolean()) where.Expected(detail() + " key 'valid'", kExpectBool, *valid);
       sample.valid = valid->get<bool>();
     }
+  }
+
+  // A name given twice would say two things about one joint (the engine would take the last): refused. Sorted
+  // views make the check O(n log n); the scratch is reused from line to line.
+  static thread_local std::vector<std::string_view> names;
+  names.clear();
+  for (const JointSample& sample : frame.joints) names.push_back(sample.name);
+  std::sort(names.begin(), names.end());
+  if (const auto repeated = std::adjacent_find(names.begin(), names.end()); repeated != names.end()) {
+    where.Fail(" key 'joints'", internal::Concat("joint '", *repeated, "' is given twice in one frame"));
   }
 
   frame.sample_time_ns = t_ns;
@@ -369,10 +385,56 @@ std::string JsonErrorMessage(const json::exception& e) {
 
 }  // namespace
 
+// Finds a key given twice in one JSON object, in one linear pass of nlohmann's SAX parser. JSON allows repeated keys
+// and nlohmann's DOM keeps the last; a frame must not say two things, so they are rejected. (Not a parser callback:
+// nlohmann's callback parser rescans the parent of every closed object, which is quadratic in a long list.)
+class FrameReader::RepeatedKeyFinder : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  /// The repeated key, if any, of the last Scan.
+  const std::optional<std::string>& repeated() const { return repeated_; }
+
+  /// Scans `text`; false if it is not valid JSON (the DOM parse reports why).
+  bool Scan(std::string_view text) {
+    depth_ = 0;
+    repeated_.reset();
+    return json::sax_parse(text.begin(), text.end(), this) || repeated_.has_value();
+  }
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override {
+    if (depth_ == keys_.size()) keys_.emplace_back();
+    keys_[depth_++].clear();  // a set per open object, its buckets reused from line to line
+    return true;
+  }
+  bool key(string_t& key) override {
+    if (keys_[depth_ - 1].insert(key).second) return true;
+    repeated_ = key;
+    return false;  // stops the scan
+  }
+  bool end_object() override {
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+ private:
+  std::vector<std::unordered_set<std::string>> keys_;
+  std::size_t depth_ = 0;
+  std::optional<std::string> repeated_;
+};
+
 // ---- FrameReader ----
 
 FrameReader::FrameReader(retarget::Graph& graph, std::string source_name)
-    : graph_(&graph), source_(std::move(source_name)) {
+    : graph_(&graph), source_(std::move(source_name)), repeated_keys_(std::make_unique<RepeatedKeyFinder>()) {
   const std::vector<retarget::Graph::LeafInput>& leaf_inputs = graph.leaf_inputs();
   for (std::size_t i = 0; i < leaf_inputs.size(); ++i) {
     const retarget::Graph::LeafInput& leaf_input = leaf_inputs[i];
@@ -388,40 +450,28 @@ FrameReader::FrameReader(retarget::Graph& graph, std::string source_name)
   }
 }
 
+FrameReader::~FrameReader() = default;
+
 retarget::ComputeContext FrameReader::ReadLine(std::string_view line, std::size_t line_number) {
   const Where where{source_, line_number, {}, {}, {}};
   for (const Leaf& leaf : leaves_) {
     for (const Input& input : leaf.inputs) graph_->leaf_input(input.id).set_absent();
   }
+  if (line.size() > kMaxFrameLineBytes) {
+    where.Fail("", internal::Concat("the line is ", line.size(), " bytes; a frame line holds at most ",
+                                    kMaxFrameLineBytes));
+  }
   if (std::all_of(line.begin(), line.end(), [](char c) { return c == ' ' || c == '\t' || c == '\r'; })) {
     where.Fail("", "empty line; expected a JSON object (one frame per line)");
   }
 
-  // JSON allows repeated keys and nlohmann keeps the last; a frame must not say two things, so they are rejected.
-  depth_ = 0;
-  auto reject_repeated_keys = [this, &where](int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        if (depth_ == open_objects_.size()) open_objects_.emplace_back();
-        open_objects_[depth_++].clear();
-        break;
-      case json::parse_event_t::key: {
-        std::vector<std::string>& keys = open_objects_[depth_ - 1];
-        const std::string& key = parsed.get_ref<const std::string&>();
-        if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
-          where.Fail("", internal::Concat("key '", key, "' is given twice in one object"));
-        }
-        keys.push_back(key);
-        break;
-      }
-      case json::parse_event_t::object_end: --depth_; break;
-      default: break;
-    }
-    return true;
-  };
+  repeated_keys_->Scan(line);
+  if (repeated_keys_->repeated()) {
+    where.Fail("", internal::Concat("key '", *repeated_keys_->repeated(), "' is given twice in one object"));
+  }
   json document;
   try {
-    document = json::parse(line.begin(), line.end(), reject_repeated_keys);
+    document = json::parse(line.begin(), line.end());
   } catch (const json::exception& e) {
     where.Fail("", JsonErrorMessage(e));
   }
@@ -433,6 +483,11 @@ retarget::ComputeContext FrameReader::ReadLine(std::string_view line, std::size_
   if (t_ns_value == document.end()) where.Fail("", "key 't_ns' is missing; expected an integer (the frame time, ns)");
   std::optional<std::int64_t> t_ns = AsInt64(*t_ns_value);
   if (!t_ns) where.Expected("key 't_ns'", "an integer (the frame time, ns)", *t_ns_value);
+  // The graph's clock: a repeated or earlier time would make every rate and filter divide by zero or run backwards.
+  if (last_t_ns_ && *t_ns <= *last_t_ns_) {
+    where.Fail("key 't_ns'", internal::Concat(*t_ns, " is not after the previous frame's ", *last_t_ns_,
+                                              "; frame times must increase"));
+  }
 
   retarget::ComputeContext context;
   context.graph_time = retarget::GraphTime{*t_ns, *t_ns};
@@ -496,6 +551,7 @@ retarget::ComputeContext FrameReader::ReadLine(std::string_view line, std::size_
       }
     }
   }
+  last_t_ns_ = *t_ns;  // only a line read whole counts
   return context;
 }
 

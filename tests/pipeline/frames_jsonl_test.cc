@@ -117,11 +117,12 @@ TEST(FramesJsonlTest, ParsesTheExecutionState) {
                                                                      {"paused", ExecutionState::kPaused},
                                                                      {"stopped", ExecutionState::kStopped},
                                                                      {"unknown", ExecutionState::kUnknown}};
+  int t_ns = 0;
   for (const auto& [name, state] : cases) {
-    runner.Run(R"({"t_ns": 1, "state": ")" + name + R"("})");
+    runner.Run(R"({"t_ns": )" + std::to_string(++t_ns) + R"(, "state": ")" + name + R"("})");
     EXPECT_EQ(runner.context().execution_state, state) << name;
   }
-  EXPECT_THAT([&] { runner.Read(R"({"t_ns": 1, "state": "walking"})", 9); },
+  EXPECT_THAT([&] { runner.Read(R"({"t_ns": 10, "state": "walking"})", 9); },
               ThrowsMessage<Error>(HasSubstr("frames.jsonl:9: key 'state': expected one of [running, paused, "
                                              "stopped, unknown], got the string \"walking\"")));
 }
@@ -260,8 +261,21 @@ TEST(FramesJsonlTest, LineErrors) {
                    "leaf 'leader': expected an object of input name to value or null, got 3");
   ExpectFrameError(runner, R"({"t_ns": 1, "inputs": {"leader": {"joints": null}}})",
                    "leaf 'leader': unknown input 'joints'; its inputs are [deviceio_joint_state]");
+  ExpectFrameError(runner, R"({"t_ns": 1, "inputs": {"leader": {"deviceio_joint_state": null,
+                   "deviceio_joint_state": null}}})", "key 'deviceio_joint_state' is given twice in one object");
+  ExpectFrameError(runner, std::string(kMaxFrameLineBytes + 1, ' '),
+                   "the line is 16777217 bytes; a frame line holds at most 16777216");
   // After an error the reader goes on with the next line.
   EXPECT_EQ(runner.Run(LeaderLine(5, {"0.1", "0.2", "0.3", "0.4", "0.5", "0.6"})), kSixTenths);
+
+  // Frame times are the graph's clock: they must increase, line by line.
+  ExpectFrameError(runner, LeaderLine(5, {"0.1", "0.2", "0.3", "0.4", "0.5", "0.6"}),
+                   "key 't_ns': 5 is not after the previous frame's 5; frame times must increase");
+  ExpectFrameError(runner, LeaderLine(4, {"0.1", "0.2", "0.3", "0.4", "0.5", "0.6"}),
+                   "key 't_ns': 4 is not after the previous frame's 5");
+  EXPECT_EQ(runner.Run(LeaderLine(6, {"0.1", "0.2", "0.3", "0.4", "0.5", "0.6"})),
+            R"({"t_ns":6,"outputs":{"action":{"action_flat":[0.1,0.2,0.3,0.4,0.5,0.6]}}})"
+            "\n");
 }
 
 std::string DeviceLine(const std::string& frame) {
@@ -293,6 +307,14 @@ TEST(FramesJsonlTest, JointStateFrameErrors) {
                            "valid]");
   ExpectFrameError(runner, DeviceLine(R"({"device_id": "d", "joints": [], "sample_time_ns": 0.5})"),
                    where + " key 'sample_time_ns': expected an integer, got 0.5");
+  ExpectFrameError(runner, DeviceLine(R"({"device_id": "d", "joints": [{"name": "a", "position": 1},
+                                         {"name": "b", "position": 2}, {"name": "a", "position": 3}]})"),
+                   where + " key 'joints': joint 'a' is given twice in one frame");
+  std::string many = R"({"device_id": "d", "joints": [)";
+  for (std::size_t j = 0; j <= kMaxJointsPerFrame; ++j) {
+    many += (j == 0 ? "" : ",") + std::string(R"({"name": "j)") + std::to_string(j) + R"(", "position": 0})";
+  }
+  ExpectFrameError(runner, DeviceLine(many + "]}"), where + " key 'joints': 1025 joints; a frame holds at most 1024");
 }
 
 TEST(FramesJsonlTest, SlotErrors) {

@@ -154,6 +154,19 @@ TEST(PipelineFileTest, MissingFile) {
               ThrowsMessage<Error>(HasSubstr("LoadPipelineFile(): cannot read pipeline 'no/such/p.yaml': no such file")));
 }
 
+TEST(PipelineFileTest, RefusesWhatIsNotARegularFile) {
+  EXPECT_THAT([] { LoadPipelineFile("/dev/zero"); },  // a reader of it would never end
+              ThrowsMessage<Error>(HasSubstr("cannot read pipeline '/dev/zero': not a regular file")));
+}
+
+TEST(PipelineFileTest, MoreThanOneDocumentIsRefusedAndNeverHangs) {
+  ExpectPipelineError("nodes: []\n---\noutputs: {}\n", "pipe.yaml:2: expected one YAML document, found more");
+  // yaml-cpp 0.7's LoadAll never returns on these (jbeder/yaml-cpp#1040); found by tests/fuzz/pipeline_file_fuzz.
+  ExpectPipelineError(",", "pipe.yaml:1: expected one YAML document, found more");
+  ExpectPipelineError("- a\n,", "pipe.yaml:");
+  ExpectPipelineError("---\n,", "pipe.yaml:");
+}
+
 TEST(PipelineFileTest, YamlSyntaxErrorHasItsLine) {
   ExpectPipelineError("nodes:\n  - id: a\n    kind: [JointStateSource\noutputs: {}\n",
                       "pipe.yaml:4: YAML syntax error");

@@ -179,6 +179,14 @@ TEST(JointStateEePoseTest, UnknownEeLinkListsTheLinks) {
                                          HasSubstr("its links are [base, l1, tool]"))));
 }
 
+TEST(JointStateEePoseTest, AnEeLinkThatCannotMoveIsRefused) {
+  JointStateRetargeterConfig config = MiniConfig();
+  config.ee_link = "base";  // the root: a constant pose, whatever the device does
+  EXPECT_THAT([&] { JointStateRetargeter("leader", JointStateRetargeterMode::kEePose, config); },
+              ThrowsMessage<Error>(HasSubstr("ee_link 'base' has no movable joint between it and the URDF root "
+                                             "'base', so its pose would never change")));
+}
+
 TEST(JointStateEePoseTest, JointModeFieldsAreRejected) {
   JointStateRetargeterConfig config = MiniConfig();
   config.scale = {{"j1", 2.0}};

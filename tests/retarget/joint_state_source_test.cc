@@ -140,6 +140,11 @@ TEST(JointStateSourceTest, ConfigErrors) {
               ThrowsMessage<Error>(HasSubstr("node 'leader': joint_names is empty")));
   EXPECT_THAT([] { JointStateSource("leader", {"dev", {"a", "b", "a"}}); },
               ThrowsMessage<Error>(HasSubstr("joint 'a' is listed twice in joint_names")));
+  // Bounded: a hostile pipeline listing 200k names is refused at once (the duplicate check is linear anyway).
+  std::vector<std::string> many;
+  for (int i = 0; i < 200'000; ++i) many.push_back("j" + std::to_string(i));
+  EXPECT_THAT([&] { JointStateSource("leader", {"dev", many}); },
+              ThrowsMessage<Error>(HasSubstr("joint_names lists 200000 joints; a frame holds at most 1024")));
 }
 
 }  // namespace

@@ -70,14 +70,21 @@ TEST(TensorReordererTest, OutputElementLabelsAreTheOutputOrder) {
 
 TEST(TensorReordererTest, WorkedExample) {
   ReordererGraph graph({.inputs = {{"a", {"x", "y"}, kScalar}, {"b", {"p", "q", "r"}, kArray}},
-                        .output_order = {"r", "x", "q", "x"}});
+                        .output_order = {"r", "x", "q", "y"}});
   graph.input("a").set_float(0, 1.0);
   graph.input("a").set_float(1, 2.0);
   std::span<float> b = graph.input("b").mutable_array<float>(0);
   b[0] = 10.0f;
   b[1] = 20.0f;
   b[2] = 30.0f;
-  EXPECT_THAT(graph.Run(), ElementsAre(30.0f, 1.0f, 20.0f, 1.0f));
+  EXPECT_THAT(graph.Run(), ElementsAre(30.0f, 1.0f, 20.0f, 2.0f));
+}
+
+// A deviation (README): upstream fills a label named twice from the same source; here it is a configuration error.
+TEST(TensorReordererTest, ALabelTwiceInOutputOrderIsRefused) {
+  EXPECT_THAT([] {
+    TensorReorderer("tr", {.inputs = {{"a", {"x", "y"}, kScalar}}, .output_order = {"x", "y", "x"}});
+  }, ThrowsMessage<Error>(HasSubstr("node 'tr': output_order lists label 'x' twice")));
 }
 
 TEST(TensorReordererTest, FirstInputAndFirstOccurrenceWin) {
