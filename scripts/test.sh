@@ -102,7 +102,7 @@ else
 fi
 
 if [ "$run_fuzz" -eq 1 ]; then
-  # A short libFuzzer run of the Feetech parser and the MCAP reader (a longer one: scripts/fuzz.sh 600).
+  # A short libFuzzer run of every reader of outside input (a longer one: scripts/fuzz.sh 600).
   banner "libFuzzer: short run (build-fuzz/)"
   scripts/fuzz.sh 5
 else
