@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "retarget/core/joint_state.h"
 
@@ -64,6 +65,10 @@ class LeaderDevice {
 
   /// The device id written into every frame ("so101_leader").
   virtual const std::string& device_id() const = 0;
+  /// The joints every frame of this device names (a trace: those in every one of its frames). Known once opened;
+  /// empty before. A consumer checks it covers what it needs before it reads, so that a missing joint is refused
+  /// at start instead of showing up as dropped frames.
+  virtual std::vector<std::string> joint_names() const = 0;
   LifecycleState state() const { return state_; }
 
   /// Unconfigured -> Inactive: open the port or file, check the device answers. @throws std::exception naming the

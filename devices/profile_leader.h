@@ -56,6 +56,8 @@ class ProfileLeader final : public LeaderDevice {
   explicit ProfileLeader(ProfileLeaderConfig config);
 
   const std::string& device_id() const override { return config_.device_id; }
+  std::vector<std::string> joint_names() const override { return config_.joint_names; }
+
  protected:
   void OnOpen() override {}
   void OnActivate() override;

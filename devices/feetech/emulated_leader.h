@@ -25,6 +25,7 @@ class EmulatedSo101Leader final : public devices::LeaderDevice {
   ~EmulatedSo101Leader() override;
 
   const std::string& device_id() const override { return config_.leader.device_id; }
+  std::vector<std::string> joint_names() const override { return So101JointNames(); }
 
   EmulatedBus& bus() { return *bus_; }
 

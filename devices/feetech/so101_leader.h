@@ -61,6 +61,7 @@ class So101Leader final : public devices::LeaderDevice {
   ~So101Leader() override;
 
   const std::string& device_id() const override { return config_.device_id; }
+  std::vector<std::string> joint_names() const override { return So101JointNames(); }
 
   /// The full-arm read-rate limit from wire time (SYNC READ request + six replies at 10 bits/byte, return delays).
   double bus_limit_hz() const;

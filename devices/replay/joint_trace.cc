@@ -51,7 +51,7 @@ const mcap::McapChannel& ChooseChannel(const mcap::McapReader& reader, const std
 }  // namespace
 
 JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& options) {
-  const mcap::McapReader reader = mcap::McapReader::Open(path);
+  const mcap::McapReader reader = mcap::McapReader::Open(path, {.allow_recovery = !options.strict});
   const mcap::McapChannel& channel = ChooseChannel(reader, path, options);
   const mcap::McapSchema* schema = reader.FindSchema(channel.schema_id);
   TB_THROW_UNLESS(channel.message_encoding == mcap::kFlatbufferEncoding && schema != nullptr &&
@@ -72,6 +72,10 @@ JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& option
                     "LoadMcapTrace(): '", path, "' topic '", channel.topic, "': sample times do not increase at ",
                     frame.sample_time_ns, " ns");
     trace.frames.push_back(std::move(frame));
+  }
+  if (reader.recovered()) {
+    trace.recovery_note = internal::Concat("'", path, "' was cut short: ", reader.recovery_note(), "; topic '",
+                                           channel.topic, "' keeps ", trace.frames.size(), " frames");
   }
   return trace;
 }

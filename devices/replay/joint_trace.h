@@ -18,9 +18,12 @@ struct McapTraceOptions {
   /// The topic to read. Empty: the only `*/joint_state` topic of the file, else the only `*/joint_state_tracked`
   /// one (an error lists them if there are several).
   std::string topic;
+  /// A file cut short (no footer, a record cut off) is an error instead of recovered up to its last chunk.
+  bool strict = false;
 };
 
-/// Loads the joint states of one topic of an MCAP file (recovering a truncated file up to its last chunk).
+/// Loads the joint states of one topic of an MCAP file, recovering a truncated file up to its last chunk unless
+/// options.strict (JointTrace::recovery_note then says where it ends and how many frames were kept).
 /// @throws std::exception naming the file on a read error, a missing or ambiguous topic, or a bad message.
 JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& options = {});
 

@@ -1,6 +1,8 @@
 #include "devices/replay/trace_replay.h"
 
 #include <chrono>
+#include <string_view>
+#include <unordered_map>
 #include <utility>
 
 #include "retarget/core/error.h"
@@ -18,6 +20,15 @@ void TraceReplay::OnOpen() {
   TB_THROW_UNLESS(!trace_.frames.empty(), "TraceReplay::Open(): '", path_.empty() ? "<memory>" : path_,
                   "' holds no samples");
   if (config_.device_id.empty()) device_id_ = trace_.frames.front().device_id;
+  // A joint counts if every frame names it: one frame without it would be a dropped frame for whoever needs it.
+  std::unordered_map<std::string_view, std::size_t> frames_naming;
+  for (const JointStateFrame& frame : trace_.frames) {
+    for (const JointSample& joint : frame.joints) ++frames_naming[joint.name];
+  }
+  joint_names_.clear();
+  for (const JointSample& joint : trace_.frames.front().joints) {
+    if (frames_naming[joint.name] == trace_.frames.size()) joint_names_.push_back(joint.name);
+  }
 }
 
 void TraceReplay::OnActivate() {

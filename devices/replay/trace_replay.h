@@ -33,6 +33,8 @@ class TraceReplay final : public LeaderDevice {
   explicit TraceReplay(JointTrace trace, TraceReplayConfig config = {});
 
   const std::string& device_id() const override { return device_id_; }
+  /// The joints named in every frame of the trace (in the first frame's order); empty before Open.
+  std::vector<std::string> joint_names() const override { return joint_names_; }
 
   const JointTrace& trace() const { return trace_; }
   std::int64_t skipped_samples() const { return skipped_; }
@@ -51,6 +53,7 @@ class TraceReplay final : public LeaderDevice {
   TraceReplayConfig config_;
   JointTrace trace_;
   std::string device_id_;
+  std::vector<std::string> joint_names_;
   bool started_ = false;
   std::int64_t origin_ns_ = 0;  // clock value at which the current pass's first sample is due
   std::size_t next_ = 0;        // the first sample not yet returned

@@ -61,6 +61,9 @@ inline const std::vector<std::string>& So101JointNames() {
 /// A joint trace: timestamped joint-state frames, as recorded (loaders and writers: devices/replay/joint_trace.h).
 struct JointTrace {
   std::vector<JointStateFrame> frames;  ///< sample times strictly increase
+  /// Non-empty when the recording was cut short (a killed recorder) and the part before the cut was kept: where
+  /// the file ends and what was kept. Readers that keep such a trace must say so to their user.
+  std::string recovery_note;
 };
 
 }  // namespace tb

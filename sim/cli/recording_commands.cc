@@ -41,6 +41,7 @@ constexpr double kMaxGripperScale = 1e6;
 std::unique_ptr<devices::LeaderDevice> MakeDevice(const StreamSpec& spec, const RecordOptions& options) {
   StreamOptions stream;
   stream.calibration = options.calibration;
+  stream.strict = options.strict;
   return MakeLeaderDevice(spec, stream);
 }
 
@@ -220,7 +221,9 @@ void RunConvert(const ConvertOptions& options) {
                   options.topic, "' and IN's '#", in.topic, "' disagree");
   devices::McapTraceOptions read;
   read.topic = options.topic.empty() ? in.topic : options.topic;
+  read.strict = options.strict;
   const devices::JointTrace trace = devices::LoadMcapTrace(in.path, read);
+  WarnIfRecovered(trace);
   devices::CsvTraceOptions csv;
   csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 100.0;
   devices::SaveCsvTrace(trace, out.path, csv);
@@ -251,6 +254,7 @@ void AddRecordingCommands(CLI::App& app) {
   record->add_option("--calibration", record_options->calibration, "so101: LeRobot calibration JSON");
   record->add_option("--compression", record_options->compression, "chunk compression: none | zstd | lz4")
       ->transform(CLI::CheckedTransformer(kCompressions, CLI::ignore_case));
+  record->add_flag("--strict", record_options->strict, "mcap:FILE: refuse a recording that was cut short");
   record->callback([record_options] { RunRecord(*record_options); });
 
   auto inspect_path = std::make_shared<std::string>();
@@ -272,6 +276,8 @@ void AddRecordingCommands(CLI::App& app) {
       ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
   convert->add_option("--compression", convert_options->compression, "chunk compression: none | zstd | lz4")
       ->transform(CLI::CheckedTransformer(kCompressions, CLI::ignore_case));
+  convert->add_flag("--strict", convert_options->strict,
+                    "Refuse an MCAP input that was cut short (default: convert the part kept, with a warning)");
   convert->callback([convert_options] { RunConvert(*convert_options); });
 }
 

@@ -24,6 +24,7 @@ struct RecordOptions {
   std::string source = "leader";     ///< topic prefix
   std::string calibration;           ///< so101: LeRobot calibration JSON (optional)
   mcap::Compression compression = mcap::Compression::kNone;
+  bool strict = false;               ///< mcap:FILE cut short: an error, not a warning
 };
 
 struct ConvertOptions {
@@ -34,6 +35,7 @@ struct ConvertOptions {
   std::string topic;          ///< MCAP input: the topic to export (empty: the joint_state topic)
   double gripper_scale = 0.0; ///< 0: 0.01 for CSV -> MCAP (percent -> fraction), 100 for MCAP -> CSV
   mcap::Compression compression = mcap::Compression::kNone;
+  bool strict = false;        ///< an MCAP input cut short: an error, not a warning
 };
 
 /// Adds `record`, `inspect` and `convert` to `app`.

@@ -63,6 +63,7 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
                   " --out REC.mcap) and run the recording");
   StreamOptions stream;
   stream.gripper_scale = options.gripper_scale;
+  stream.strict = options.strict;
   stream.profile.duration_s = options.loop.duration_s;
   stream.profile.center = loop::SyntheticLeaderCenter(model, stream.profile);
   return MakeLeaderDevice(spec, stream);
@@ -161,6 +162,8 @@ void AddRunCommand(CLI::App& app) {
                       "Task mode: the action's gripper value: closedness ([0, 1]) or signed ([-1, 1])")
       ->capture_default_str();
   command->add_flag("--ghost", options->loop.pose_ghost, "Pose the scene's ghost leader from the leader's joints");
+  command->add_flag("--strict", options->strict,
+                    "Refuse an MCAP recording that was cut short (default: use the part kept, with a warning)");
   command->add_option("--out", options->out, "Output directory for report.json and timeseries.csv")
       ->capture_default_str();
   command->callback([options] { RunClosedLoop(*options); });
@@ -199,6 +202,7 @@ void RunClosedLoop(RunOptions options) {
   ParseFlagValue("teleopbench run: --initial-pose", [&] { loop::CheckInitialPose(options.loop.initial_pose, model); });
   retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
   std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
+  options.loop.leader_description = "--stream '" + options.stream + "'";
   loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
   closed_loop.Run();
   const scoring::RunScores scores = closed_loop.ComputeScores();

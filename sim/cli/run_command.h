@@ -25,6 +25,7 @@ struct RunOptions {
   std::string action = "joint";
   std::string gripper_input = "closedness";  ///< task mode: "closedness" ([0, 1]) or "signed" ([-1, 1])
   std::string out = "out/run";
+  bool strict = false;  ///< a recording cut short is an error, not a warning
   std::vector<std::string> device_offsets;  ///< "joint=rad"
   std::vector<std::string> actuator_offsets;
   std::vector<double> x_fl;                 ///< task mode: leader base in follower base, [x y z qx qy qz qw]

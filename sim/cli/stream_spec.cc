@@ -1,5 +1,7 @@
 #include "sim/cli/stream_spec.h"
 
+#include <cstdio>
+
 #include "devices/feetech/calibration.h"
 #include "devices/feetech/emulated_leader.h"
 #include "devices/feetech/so101_leader.h"
@@ -17,6 +19,12 @@ bool EndsWith(std::string_view text, std::string_view suffix) {
 }
 
 }  // namespace
+
+void WarnIfRecovered(const devices::JointTrace& trace) {
+  if (trace.recovery_note.empty()) return;
+  std::fprintf(stderr, "teleopbench: warning: %s; using what was kept (--strict refuses such a file)\n",
+               trace.recovery_note.c_str());
+}
 
 StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
   StreamSpec spec;
@@ -71,9 +79,12 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
       csv.gripper_scale = options.gripper_scale;
       return std::make_unique<devices::TraceReplay>(devices::LoadCsvTrace(spec.path, csv));
     }
-    case StreamKind::kMcap:
-      return std::make_unique<devices::TraceReplay>(
-          devices::LoadMcapTrace(spec.path, devices::McapTraceOptions{.topic = spec.topic}));
+    case StreamKind::kMcap: {
+      devices::JointTrace trace =
+          devices::LoadMcapTrace(spec.path, devices::McapTraceOptions{.topic = spec.topic, .strict = options.strict});
+      WarnIfRecovered(trace);
+      return std::make_unique<devices::TraceReplay>(std::move(trace));
+    }
     case StreamKind::kSo101: {
       feetech::So101LeaderConfig config;
       config.port = spec.path;

@@ -18,6 +18,7 @@
 
 #include "devices/leader_device.h"
 #include "devices/profile_leader.h"
+#include "devices/replay/joint_trace.h"
 
 namespace tb::cli {
 
@@ -45,10 +46,16 @@ struct StreamOptions {
   double gripper_scale = 1.0;          ///< csv: multiplies the gripper column on import
   std::string calibration;             ///< so101, emulated: a LeRobot calibration JSON, or empty
   devices::ProfileLeaderConfig profile;  ///< synthetic: the rate, duration and centre (the profile is the spec's)
+  bool strict = false;                 ///< mcap: a file cut short is an error (otherwise: a warning on stderr)
 };
 
+/// Prints one warning line on stderr if `trace` was recovered from a file cut short.
+void WarnIfRecovered(const devices::JointTrace& trace);
+
 /// The leader device `spec` names, unopened. Trace files are loaded here, so a bad file fails before anything is
-/// written. @throws std::exception naming the file or the calibration on a read error.
+/// written; a recording cut short is used as far as it goes, with a warning on stderr naming the byte offset and
+/// the frames kept (options.strict: refused). @throws std::exception naming the file or the calibration on a read
+/// error.
 std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, const StreamOptions& options);
 
 }  // namespace tb::cli

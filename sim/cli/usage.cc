@@ -38,6 +38,7 @@ bool IsInside(const std::string& path, const std::string& folder) {
 }
 
 std::string FormatLimit(double value) {
+  if (value == std::floor(value) && std::abs(value) < 1e18) return std::to_string(static_cast<long long>(value));
   std::ostringstream out;
   out << value;
   return out.str();

@@ -57,6 +57,9 @@ void CheckInitialPose(std::string_view initial_pose, const sim::Model& model) {
            model.source(), "' after leader and zero)");
 }
 
+// Relative tolerance of "substeps x timestep == control period": far below a nanosecond per tick.
+constexpr double kClockTolerance = 1e-9;
+
 // The ghost poser and the leader joints it takes, in its order.
 struct ClosedLoop::Ghost {
   sim::GhostPoser poser;
@@ -89,10 +92,24 @@ void ClosedLoop::CheckConfig() {
                   config_.score_from_s);
   CheckInitialPose(config_.initial_pose, model_);
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.control_rate_hz));
-  stats_.timestep_s = model_.timestep();
-  stats_.substeps = config_.substeps > 0
-                        ? config_.substeps
-                        : std::max(1, static_cast<int>(std::lround(1.0 / config_.control_rate_hz / model_.timestep())));
+  const double period_s = 1.0 / config_.control_rate_hz;
+  const double timestep_s = model_.timestep();
+  TB_THROW_UNLESS(std::isfinite(timestep_s) && timestep_s > 0 && timestep_s <= period_s * (1 + kClockTolerance),
+                  "ClosedLoop(): the scene '", model_.source(), "' has timestep ", timestep_s,
+                  " s; it must be > 0 and at most the control period ", period_s, " s (--control-rate ",
+                  config_.control_rate_hz, " Hz)");
+  TB_THROW_UNLESS(config_.substeps >= 0, "ClosedLoop(): substeps must be >= 0, got ", config_.substeps);
+  // Sim time is the master clock: a tick must advance physics by exactly one control period. Refused rather than
+  // adjusted, since either correction (another timestep, another rate) would change what the user asked for.
+  const double steps_per_tick = period_s / timestep_s;
+  const int substeps = config_.substeps > 0 ? config_.substeps : static_cast<int>(std::lround(steps_per_tick));
+  TB_THROW_UNLESS(std::abs(substeps * timestep_s - period_s) <= kClockTolerance * period_s,
+                  "ClosedLoop(): ", substeps, " substeps x timestep ", timestep_s, " s = ", substeps * timestep_s,
+                  " s of physics per tick, but the control period is ", period_s, " s (",
+                  config_.control_rate_hz, " Hz); choose --substeps and --control-rate so that substeps x timestep "
+                  "equals the period (this scene: --substeps 0 with a rate of 1/(k x ", timestep_s, " s))");
+  stats_.timestep_s = timestep_s;
+  stats_.substeps = substeps;
 }
 
 // The graph's ends: the device leaf, the action output, its labels and the action adapter.
@@ -190,6 +207,15 @@ void ClosedLoop::MakeLinks() {
 // Everything a tick writes, sized once for the whole run: nothing allocates per tick.
 void ClosedLoop::SizeRunBuffers() {
   const std::int64_t ticks = static_cast<std::int64_t>(std::floor(config_.duration_s * config_.control_rate_hz)) + 1;
+  // What a tick records, in doubles: per scored joint the leader, command and follower series (and their validity),
+  // the IK residuals, the unscored chain joints and the task target pose. Checked before anything is allocated.
+  const double doubles_per_tick = 4.0 * static_cast<double>(scored_joints_.size()) + 2.0 +
+                                  static_cast<double>(chain_unscored_qpos_.size()) + (task_action_ ? 7.0 : 0.0) + 2.0;
+  const double bytes = static_cast<double>(ticks) * doubles_per_tick * sizeof(double);
+  TB_THROW_UNLESS(bytes <= static_cast<double>(kMaxRunMemoryBytes), "ClosedLoop(): a run of ", config_.duration_s,
+                  " s at ", config_.control_rate_hz, " Hz records ", ticks, " ticks, about ",
+                  static_cast<long long>(bytes / (1 << 20)), " MiB; the limit is ", kMaxRunMemoryBytes >> 20,
+                  " MiB: shorten --duration or lower --control-rate");
   const bool any_leader = std::any_of(leader_omitted_.begin(), leader_omitted_.end(),
                                       [](const std::string& why) { return why.empty(); });
   scoring::RecorderConfig recorder;
@@ -274,10 +300,26 @@ void ClosedLoop::ResolveLeaderReferences() {
   }
 }
 
+void ClosedLoop::CheckDeviceNamesLeaderJoints() const {
+  const std::vector<std::string> names = device_.joint_names();
+  std::vector<std::string> missing;
+  for (const std::string& joint : leader_joints_) {
+    if (!Contains(names, joint)) missing.push_back(joint);
+  }
+  if (missing.empty()) return;
+  const std::string leader = config_.leader_description.empty()
+                                 ? "the leader device '" + device_.device_id() + "'"
+                                 : config_.leader_description;
+  TB_THROW("ClosedLoop::Run(): ", leader, " has no joint ", FormatNameList(missing), " that node '",
+           config_.leader_node, "' needs (its joint_names); its frames name ", FormatNameList(names),
+           ". Every command would hold at its start value: fix the stream or the pipeline");
+}
+
 void ClosedLoop::Run() {
   // Every run starts afresh: the device restarts its stream (re-activated), the links are new (with their seeds),
   // and the graph is reset on the first tick.
   if (device_.state() == devices::LifecycleState::kUnconfigured) device_.Open();
+  CheckDeviceNamesLeaderJoints();
   if (device_.state() == devices::LifecycleState::kActive) device_.Deactivate();
   device_.Activate();
   device_link_ = std::make_unique<FaultyLink>(config_.device_faults, leader_joints_,

@@ -51,7 +51,8 @@ ActionMode ParseActionMode(std::string_view name);
 struct ClosedLoopConfig {
   double duration_s = 10.0;          ///< sim time to run
   double control_rate_hz = 100.0;    ///< graph and ctrl updates per second of sim time
-  /// mj_step calls per control tick; 0 derives it from the model: round(control period / timestep).
+  /// mj_step calls per control tick; 0 derives it from the model: control period / timestep. Either way
+  /// substeps x timestep must equal the control period (to 1e-9 relative), so that sim time stays the clock.
   int substeps = 0;
   ActionMode action_mode = ActionMode::kJoint;
   std::string action_output = "action";  ///< the graph output that drives the follower
@@ -60,6 +61,8 @@ struct ClosedLoopConfig {
   sim::TaskActionConfig task;        ///< task mode: IK, gripper mapping, X_FL and workspace scale
   std::string leader_node = "leader";              ///< the graph's leaf that takes device frames
   std::string leader_input = "deviceio_joint_state";
+  /// What the leader stream is, for messages ("--stream 'rec.csv'"); empty: "the leader device '<device id>'".
+  std::string leader_description;
   FaultConfig device_faults;         ///< between the device and the graph
   FaultConfig actuator_faults;       ///< between the graph and the actuators
   /// Pose the scene's ghost leader (if it has one) from the leader's joints, for a video overlay. Off by default:
@@ -83,6 +86,9 @@ std::vector<double> SyntheticLeaderCenter(const sim::Model& model, const devices
 /// Checks that `initial_pose` is "leader", "zero" or one of `model`'s keyframes. @throws std::exception listing
 /// the choices otherwise.
 void CheckInitialPose(std::string_view initial_pose, const sim::Model& model);
+
+/// The most memory a run may preallocate for its time series (duration x control rate x what a tick records).
+inline constexpr std::size_t kMaxRunMemoryBytes = std::size_t{4} << 30;  // 4 GiB
 
 /// How far the action asked one joint beyond the follower's range.
 struct JointLimitStats {
@@ -126,6 +132,8 @@ class ClosedLoop {
   /// Runs the whole duration from the initial pose. Opens the device if needed and (re-)activates it, so that every
   /// run replays its stream from the start; the fault links restart from their seeds. Device counters in stats()
   /// are the device's lifetime counters. Actions reach the follower only once the graph has had a leader frame.
+  /// @throws std::exception before the first step if the device's frames do not name every joint the leader node
+  ///         needs (naming the missing joints and the device's), which would otherwise run with no leader at all.
   void Run();
 
   /// Computes the end-effector poses of the run from its recorded joints (the target: the commanded pose in task
@@ -158,6 +166,7 @@ class ClosedLoop {
   void MakeGhost();
   void MakeLinks();
   void SizeRunBuffers();
+  void CheckDeviceNamesLeaderJoints() const;
 
   void Tick(std::int64_t t_ns);
   void PlaceAtLeader();
