@@ -53,6 +53,10 @@ set_tests_properties(cli_smoke PROPERTIES LABELS cli)
 add_test(NAME run_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_smoke PROPERTIES LABELS cli)
+# Bad input never loses data: outputs that are inputs, interrupted runs, hostile flags and files.
+add_test(NAME hostile_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_input_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(hostile_input PROPERTIES LABELS cli TIMEOUT 120)
 
 # Layering: retarget/ and devices/ never include MuJoCo or GL; see scripts/check_layering.sh for every rule.
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})

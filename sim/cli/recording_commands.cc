@@ -2,14 +2,17 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string_view>
 #include <thread>
+#include <vector>
 
 #include "devices/leader_device.h"
 #include "devices/mcap/joint_state_recorder.h"
@@ -51,6 +54,34 @@ std::int64_t FaultCount(const devices::DeviceCounters& counters) {
 
 double Seconds(std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
+// A gap is a pause longer than kGapPeriods sample periods (the median period of the channel): an unplug, a stalled
+// recorder. Listed one by one, since an average rate over the whole file hides them.
+constexpr double kGapPeriods = 10.0;
+constexpr std::size_t kMaxGapsListed = 10;
+
+void PrintGaps(std::vector<std::uint64_t>& times) {
+  if (times.size() < 3) return;
+  std::sort(times.begin(), times.end());
+  std::vector<std::uint64_t> periods;
+  for (std::size_t i = 1; i < times.size(); ++i) periods.push_back(times[i] - times[i - 1]);
+  std::vector<std::uint64_t> sorted = periods;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const std::uint64_t median = sorted[sorted.size() / 2];
+  if (median == 0) return;
+  std::vector<std::size_t> gaps;
+  for (std::size_t i = 0; i < periods.size(); ++i) {
+    if (static_cast<double>(periods[i]) > kGapPeriods * static_cast<double>(median)) gaps.push_back(i);
+  }
+  std::printf("      gaps: %zu longer than %.0f sample periods (median period %.3f ms)", gaps.size(), kGapPeriods,
+              static_cast<double>(median) * 1e-6);
+  for (std::size_t k = 0; k < gaps.size() && k < kMaxGapsListed; ++k) {
+    const std::size_t i = gaps[k];
+    std::printf("%s %.3f s after %.3f s", k == 0 ? ":" : ",", Seconds(periods[i]), Seconds(times[i] - times[0]));
+  }
+  if (gaps.size() > kMaxGapsListed) std::printf(", ...");
+  std::printf("\n");
+}
+
 }  // namespace
 
 void RunRecord(const RecordOptions& options) {
@@ -86,6 +117,10 @@ void RunRecord(const RecordOptions& options) {
   std::int64_t frames_at_report = 0;
   JointStateFrame frame;
   bool end_of_stream = false;
+  std::optional<std::int64_t> disconnected_since_ns;  // set while the device is away
+  std::int64_t last_read_ns = start_ns;
+  int disconnections = 0;
+  double disconnected_total_s = 0.0;
   for (std::int64_t tick = 0; g_stop_requested == 0; ++tick) {
     // Rounded per tick, not accumulated, so a 90 Hz loop stays on the 90 Hz grid of the synthetic leader.
     const std::int64_t due_ns = start_ns + std::llround(static_cast<double>(tick) * 1e9 / options.rate_hz);
@@ -96,7 +131,22 @@ void RunRecord(const RecordOptions& options) {
       now_ns = MonotonicNs();
     }
     const devices::ReadStatus status = device->Read(now_ns, frame);
-    if (status == devices::ReadStatus::kOk || status == devices::ReadStatus::kPartial) recorder.Write(frame);
+    last_read_ns = now_ns;
+    const bool got_frame = status == devices::ReadStatus::kOk || status == devices::ReadStatus::kPartial;
+    if (got_frame) recorder.Write(frame);
+    // An unplug is news the user must see when it happens, and again in the summary, with its time and length.
+    if (status == devices::ReadStatus::kDisconnected && !disconnected_since_ns) {
+      disconnected_since_ns = now_ns;
+      std::fprintf(stderr, "\nrecord: the device disconnected at %.3f s\n",
+                   static_cast<double>(now_ns - start_ns) * 1e-9);
+    } else if (got_frame && disconnected_since_ns) {
+      const double away_s = static_cast<double>(now_ns - *disconnected_since_ns) * 1e-9;
+      std::fprintf(stderr, "\nrecord: the device reconnected at %.3f s, after %.3f s without data\n",
+                   static_cast<double>(now_ns - start_ns) * 1e-9, away_s);
+      ++disconnections;
+      disconnected_total_s += away_s;
+      disconnected_since_ns.reset();
+    }
     if (status == devices::ReadStatus::kEndOfStream) {
       end_of_stream = true;
       break;
@@ -123,12 +173,20 @@ void RunRecord(const RecordOptions& options) {
   device->Deactivate();
   device->Close();
   recorder.Close();
+  if (disconnected_since_ns) {  // still away at the end
+    ++disconnections;
+    disconnected_total_s += static_cast<double>(last_read_ns - *disconnected_since_ns) * 1e-9;
+  }
   const devices::DeviceCounters& counters = device->counters();
   std::fprintf(stderr, "\rrecord: wrote %llu frames to '%s'%s; reads %lld, ok %lld, partial %lld, faults %lld\n",
                static_cast<unsigned long long>(recorder.frames_written()), options.out.c_str(),
                end_of_stream ? " (end of trace)" : (g_stop_requested != 0 ? " (interrupted)" : ""),
                static_cast<long long>(counters.reads), static_cast<long long>(counters.ok_reads),
                static_cast<long long>(counters.partial_reads), static_cast<long long>(FaultCount(counters)));
+  if (disconnections > 0) {
+    std::fprintf(stderr, "record: the device was away %d time(s), %.3f s in all%s\n", disconnections,
+                 disconnected_total_s, disconnected_since_ns ? " (still away at the end)" : "");
+  }
 }
 
 void RunInspect(const std::string& path) {
@@ -165,6 +223,7 @@ void RunInspect(const std::string& path) {
     std::uint64_t count = 0;
     std::uint64_t first = 0;
     std::uint64_t last = 0;
+    std::vector<std::uint64_t> times;  // log times, for the gaps an average rate would hide
   };
   std::map<std::uint16_t, ChannelStats> stats;
   std::uint64_t first = 0;
@@ -174,6 +233,7 @@ void RunInspect(const std::string& path) {
     if (s.count == 0) s.first = message.log_time;
     s.first = std::min(s.first, message.log_time);
     s.last = std::max(s.last, message.log_time);
+    s.times.push_back(message.log_time);
     ++s.count;
   }
   if (!reader.messages().empty()) {
@@ -185,12 +245,13 @@ void RunInspect(const std::string& path) {
   }
   std::printf("channels: %zu\n", reader.channels().size());
   for (const auto& channel : reader.channels()) {
-    const ChannelStats& s = stats[channel.id];
+    ChannelStats& s = stats[channel.id];
     const double duration = Seconds(s.last - s.first);
     const double rate = s.count > 1 && duration > 0.0 ? static_cast<double>(s.count - 1) / duration : 0.0;
     std::printf("  [%u] %s  (%s, schema %u)  %llu messages  %.3f s  %.1f Hz\n", static_cast<unsigned>(channel.id),
                 channel.topic.c_str(), channel.message_encoding.c_str(), static_cast<unsigned>(channel.schema_id),
                 static_cast<unsigned long long>(s.count), duration, rate);
+    PrintGaps(s.times);
   }
   std::printf("messages: %zu, duration %.3f s (log time %.9f .. %.9f s)\n", reader.messages().size(),
               Seconds(last - first), Seconds(first), Seconds(last));
@@ -201,9 +262,9 @@ void RunConvert(const ConvertOptions& options) {
   // output a bare path whose extension says its format.
   const StreamSpec in = ParseStreamSpec(options.in, "convert: IN");
   const StreamSpec out = ParseStreamSpec(options.out, "convert: OUT");
+  CheckOutputIsNotAnInput("convert", {"OUT", out.path}, {{"IN", in.path}});
   TB_USAGE_UNLESS(in.is_file() && out.is_file() && in.kind != out.kind, "convert: cannot convert '", options.in,
                   "' to '", options.out, "'; supported: CSV -> MCAP and MCAP -> CSV");
-  CheckOutputIsNotAnInput("convert", {"OUT", out.path}, {{"IN", in.path}});
   if (in.kind == StreamKind::kCsv) {
     devices::CsvTraceOptions csv;
     csv.device_id = options.device_id;

@@ -19,6 +19,7 @@
 #include "retarget/graph/graph.h"
 #include "retarget/pipeline/frames_jsonl.h"
 #include "retarget/pipeline/pipeline_file.h"
+#include "sim/cli/usage.h"
 
 namespace tb::cli {
 namespace {
@@ -137,6 +138,8 @@ void AddRetargetCommand(CLI::App& app) {
 }
 
 void RunRetarget(const RetargetOptions& options) {
+  CheckOutputIsNotAnInput("retarget", {"--out", options.out},
+                          {{"--frames", options.frames}, {"--pipeline", options.pipeline}});
   retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
   LineSource input(options.frames);
   OutputSink output(options.out);

@@ -196,7 +196,8 @@ void RunClosedLoop(RunOptions options) {
                           {{"--scene", options.scene}, {"--pipeline", options.pipeline},
                            {"--stream", stream_spec.path}},
                           /*output_is_folder=*/true);
-  loop::CheckRunOutputFolder(options.out, "teleopbench run: --out");  // before the run, not after it
+  // Before the run, not after it; a usage error: the flag names a folder the run may not replace.
+  ParseFlagValue("teleopbench run", [&] { loop::CheckRunOutputFolder(options.out, "--out"); });
 
   const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset});
   ParseFlagValue("teleopbench run: --initial-pose", [&] { loop::CheckInitialPose(options.loop.initial_pose, model); });

@@ -1,7 +1,9 @@
 #include "sim/mujoco/model.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +15,7 @@
 #include <mujoco/mujoco.h>
 
 #include "retarget/core/error.h"
+#include "retarget/core/read_file.h"
 #include "sim/mujoco/position_actuator.h"
 
 namespace tb::sim {
@@ -72,6 +75,23 @@ std::string Basename(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+// MuJoCo's compiler messages span lines ("XML Error: ...\n\nElement 'x', line 3\n"): joined into one, so that every
+// error stays one line, with the element and its line number in it.
+std::string OneLine(const char* message) {
+  std::string out;
+  bool pending_break = false;
+  for (const char* c = message; *c != '\0'; ++c) {
+    if (*c == '\n' || *c == '\r') {
+      pending_break = !out.empty();
+      continue;
+    }
+    if (pending_break) out += "; ";
+    pending_break = false;
+    out += *c;
+  }
+  return out;
+}
+
 }  // namespace
 
 void InstallMujocoHandlers() {
@@ -103,18 +123,15 @@ Model::~Model() = default;
 
 Model Model::FromFile(const std::string& path, const LoadOptions& options) {
   InstallMujocoHandlers();
-  {
-    std::ifstream probe(path);
-    TB_THROW_UNLESS(probe.good(), "sim::Model::FromFile(): cannot read '", path, "'");
-  }
+  CheckRegularFile(path, kMaxConfigFileBytes, "sim::Model::FromFile()", "scene");
   char error[1024] = "";
   mjModel* raw = nullptr;
   {
     const std::lock_guard<std::mutex> lock(LoadMutex());
     raw = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   }
-  TB_THROW_UNLESS(raw != nullptr, "sim::Model::FromFile(): MuJoCo cannot load '", path, "': ", error);
-  Model model(std::unique_ptr<mjModel_, Deleter>(raw), path, error);
+  TB_THROW_UNLESS(raw != nullptr, "sim::Model::FromFile(): MuJoCo cannot load '", path, "': ", OneLine(error));
+  Model model(std::unique_ptr<mjModel_, Deleter>(raw), path, OneLine(error));
   if (!options.gain_preset.empty()) model.ApplyGainPreset(options.gain_preset);
   return model;
 }
@@ -140,8 +157,9 @@ Model Model::FromString(const std::string& xml, const std::string& source_name, 
     raw = mj_loadXML(name.c_str(), vfs.get(), error, sizeof(error));
   }
   mj_deleteVFS(vfs.get());
-  TB_THROW_UNLESS(raw != nullptr, "sim::Model::FromString(): MuJoCo cannot load '", source_name, "': ", error);
-  Model model(std::unique_ptr<mjModel_, Deleter>(raw), source_name, error);
+  TB_THROW_UNLESS(raw != nullptr, "sim::Model::FromString(): MuJoCo cannot load '", source_name, "': ",
+                  OneLine(error));
+  Model model(std::unique_ptr<mjModel_, Deleter>(raw), source_name, OneLine(error));
   if (!options.gain_preset.empty()) model.ApplyGainPreset(options.gain_preset);
   return model;
 }
@@ -188,6 +206,14 @@ void Model::ApplyGainPreset(const std::string& name) {
   const mjtNum kp = values[0], force_limit = values[1], damping = values[2], armature = values[3],
                frictionloss = values[4];
   const mjtNum kv = m->numeric_size[id] == kGainPresetSizeWithKv ? values[5] : 0.0;
+  // Checked here, where the numbers are named: a NaN gain would only surface later as an IK or instability error.
+  constexpr std::array<const char*, 6> kNames = {"kp", "force limit", "damping", "armature", "frictionloss", "kv"};
+  for (int i = 0; i < m->numeric_size[id]; ++i) {
+    TB_THROW_UNLESS(std::isfinite(values[i]) && values[i] >= 0, "sim::Model: gain preset '", name, "' in '", source_,
+                    "': ", kNames[static_cast<std::size_t>(i)], " is ", values[i], "; expected a finite value >= 0");
+  }
+  TB_THROW_UNLESS(kp > 0 && force_limit > 0, "sim::Model: gain preset '", name, "' in '", source_,
+                  "': kp and the force limit must be > 0, got ", kp, " and ", force_limit);
   for (int a = 0; a < m->nu; ++a) {
     if (!internal::IsJointPositionActuator(m, a)) continue;
     m->actuator_gainprm[a * mjNGAIN] = kp;

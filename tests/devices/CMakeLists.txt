@@ -12,7 +12,7 @@ tb_add_test(feetech_tests
 # The CLI end to end: `teleopbench emulate so101` in the background, `teleopbench calibrate` against it, SIGTERM.
 add_test(NAME device_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/device_cli_test.sh $<TARGET_FILE:teleopbench>)
-set_tests_properties(device_cli PROPERTIES LABELS "devices;cli" TIMEOUT 30)
+set_tests_properties(device_cli PROPERTIES LABELS "devices;cli" TIMEOUT 60)
 
 # The device layer's own parts: the synthetic leader.
 tb_add_test(device_tests

@@ -68,6 +68,28 @@ TEST(CalibrationJsonTest, ErrorsNameTheFileAndMotor) {
               ThrowsMessage<tb::Error>(HasSubstr("'/nonexistent/calib.json'")));
 }
 
+// What nlohmann alone would accept silently: one copy of a repeated key winning, a stray key, an id that wraps.
+TEST(CalibrationJsonTest, RefusesWhatWouldSilentlyLoseOrBendAValue) {
+  constexpr const char* kMotor = R"({"id": 1, "drive_mode": 0, "homing_offset": 0, "range_min": 10, "range_max": 20})";
+  const auto file = [](const std::string& motors) { return "{" + motors + "}"; };
+  EXPECT_THAT([&] { ParseCalibrationJson(file(std::string(R"("pan": )") + kMotor + R"(, "pan": )" + kMotor), "d.json"); },
+              ThrowsMessage<tb::Error>(HasSubstr("'d.json': key 'pan' appears twice in one object")));
+  EXPECT_THAT([&] {
+    ParseCalibrationJson(file(R"("pan": {"id": 1, "id": 2, "drive_mode": 0, "homing_offset": 0, "range_min": 10,
+                                 "range_max": 20})"), "e.json");
+  }, ThrowsMessage<tb::Error>(HasSubstr("'e.json': key 'id' appears twice in one object")));
+  EXPECT_THAT([&] { ParseCalibrationJson(file(std::string(R"("pan": )") + kMotor + R"(, "lift": )" + kMotor), "f.json"); },
+              ThrowsMessage<tb::Error>(HasSubstr("motor 'pan': id 1 is already another motor's")));
+  EXPECT_THAT([&] {
+    ParseCalibrationJson(file(R"("pan": {"id": 1, "drive_mode": 0, "homing_offset": 0, "range_min": 10,
+                                 "range_max": 20, "homing_ofset": 3})"), "g.json");
+  }, ThrowsMessage<tb::Error>(HasSubstr("motor 'pan': unknown key 'homing_ofset'; a LeRobot calibration has [id, ")));
+  EXPECT_THAT([&] {
+    ParseCalibrationJson(file(R"("pan": {"id": 18446744073709551615, "drive_mode": 0, "homing_offset": 0,
+                                 "range_min": 10, "range_max": 20})"), "h.json");
+  }, ThrowsMessage<tb::Error>(HasSubstr("motor 'pan': 'id' 18446744073709551615 is out of range")));
+}
+
 TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
   ScratchDir dir;
   // The synthetic leader on the emulator's own clock: each SYNC READ of the positions sees the next 90 Hz frame, so
@@ -133,6 +155,24 @@ TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
     EXPECT_LE(frame.joints[5].position, 1.0);
   }
   EXPECT_GT(max_abs, 0.3);  // it moved, and zero is the middle of the swept range
+}
+
+TEST(CalibrationFlowTest, ASweepTooShortToMeanAnythingIsRefused) {
+  ScratchDir dir;
+  EmulatedBusConfig bus_config;
+  bus_config.step_per_sync_read = true;
+  auto emulator = StartEmulator(dir, bus_config);
+  SerialPort port(SerialPortConfig{emulator->link_path()});
+  FeetechBus bus(port, BusTiming{.return_delay_us = 0, .reply_timeout_us = 20000});
+  CalibrationUser user;
+  user.wait_until_ready = [](std::string_view) {};
+  user.begin_sweep = [](std::string_view) {};
+  int sweep_reads = 0;
+  user.sweep_done = [&] { return ++sweep_reads >= 2; };  // two 90 Hz frames: each joint moves a few ticks
+  std::ostringstream log;
+  EXPECT_THAT([&] { RunCalibrationFlow(bus, CalibrationFlowConfig{.sweep_interval_ms = 0}, user, log); },
+              ThrowsMessage<tb::Error>(AllOf(HasSubstr("joint 'shoulder_pan' (servo 1) moved only "),
+                                             HasSubstr("a range needs at least 200: move every joint"))));
 }
 
 }  // namespace

@@ -46,4 +46,36 @@ grep -q "leader/joint_state " "$dir/inspect.log" || { echo "FAIL: no joint_state
 # Faults (retried timeouts) depend on how busy the machine is, so only the outcome is checked: frames were written.
 grep -qE "wrote [1-9][0-9]* frames" "$dir/record.log" || { echo "FAIL: no frames recorded"; cat "$dir/record.log"; exit 1; }
 
+
+# emulate --link never replaces someone's file: refused (exit 1), the file untouched.
+echo "precious" >"$dir/taken"
+set +e
+"$teleopbench" emulate so101 --link "$dir/taken" --duration 1 2>"$dir/taken.log"
+code=$?
+set -e
+[[ $code -eq 1 ]] || { echo "FAIL: emulate onto a regular file exited with $code"; cat "$dir/taken.log"; exit 1; }
+grep -q "'$dir/taken' exists and is not a link to a pseudo-terminal" "$dir/taken.log" ||
+  { echo "FAIL: emulate onto a file: $(cat "$dir/taken.log")"; exit 1; }
+[[ $(cat "$dir/taken") == precious ]] || { echo "FAIL: emulate changed the file at --link"; exit 1; }
+
+# An unplug during a recording is reported when it happens and in the summary, with its times.
+"$teleopbench" emulate so101 --link "$dir/unplug" --synthetic --unplug-after 0.6 --replug-after 0.6 --duration 4 \
+  2>"$dir/unplug_emulate.log" &
+emulator_pid=$!
+for _ in $(seq 100); do [[ -e "$dir/unplug" ]] && break; sleep 0.05; done
+"$teleopbench" record --device "so101:$dir/unplug" --out "$dir/unplug.mcap" --duration 3 2>"$dir/unplug_record.log" ||
+  { echo "FAIL: record across an unplug"; cat "$dir/unplug_record.log"; exit 1; }
+wait "$emulator_pid" || true
+emulator_pid=""
+grep -qE "record: the device disconnected at [0-9.]+ s" "$dir/unplug_record.log" ||
+  { echo "FAIL: no disconnect report"; cat "$dir/unplug_record.log"; exit 1; }
+grep -qE "record: the device reconnected at [0-9.]+ s, after [0-9.]+ s without data" "$dir/unplug_record.log" ||
+  { echo "FAIL: no reconnect report"; cat "$dir/unplug_record.log"; exit 1; }
+grep -qE "record: the device was away 1 time\(s\), [0-9.]+ s in all" "$dir/unplug_record.log" ||
+  { echo "FAIL: no away summary"; cat "$dir/unplug_record.log"; exit 1; }
+# ... and inspect lists the hole it left, which the average rate would hide.
+"$teleopbench" inspect "$dir/unplug.mcap" >"$dir/unplug_inspect.log"
+grep -qE "gaps: [1-9][0-9]* longer than 10 sample periods \(median period [0-9.]+ ms\): [0-9.]+ s after" \
+  "$dir/unplug_inspect.log" || { echo "FAIL: inspect shows no gap"; cat "$dir/unplug_inspect.log"; exit 1; }
+
 echo "device cli: ok"

@@ -54,6 +54,28 @@ TEST_F(ModelTest, LoadsFromStringAndNamesTheSourceOnError) {
   EXPECT_TRUE(model.load_warning().empty());
   EXPECT_THAT([] { (void)Model::FromString("<mujoco><worldbody><bogus/></worldbody></mujoco>", "broken.xml"); },
               ::testing::ThrowsMessage<tb::Error>(HasSubstr("broken.xml")));
+  // MuJoCo's message spans lines, the line number on the last: it arrives as one line, line number included.
+  try {
+    (void)Model::FromString("<mujoco>\n<worldbody>\n<bogus/></worldbody></mujoco>", "broken.xml");
+    FAIL() << "a schema violation loaded";
+  } catch (const tb::Error& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    EXPECT_THAT(message, HasSubstr("unrecognized element; Element 'bogus', line 3"));
+  }
+  EXPECT_THAT([] { (void)Model::FromFile("/dev/zero"); },
+              ::testing::ThrowsMessage<tb::Error>(HasSubstr("cannot read scene '/dev/zero': not a regular file")));
+}
+
+TEST_F(ModelTest, AGainPresetWithANonFiniteValueIsRefusedByName) {
+  constexpr const char* kScene = R"(<mujoco><custom><numeric name="gain_preset:broken" data="100 nan 0.1 0 0"/></custom>
+    <worldbody><body><joint name="j"/><geom size="0.1" mass="1"/></body></worldbody>
+    <actuator><position joint="j" kp="10"/></actuator></mujoco>)";
+  EXPECT_THAT([&] { (void)Model::FromString(kScene, "preset.xml", {.gain_preset = "broken"}); },
+              ::testing::ThrowsMessage<tb::Error>(HasSubstr("gain preset 'broken' in 'preset.xml': force limit is nan; "
+                                                            "expected a finite value >= 0")));
+  // MuJoCo's compiler warns about the NaN it was given on purpose: do not let the fixture fail on it.
+  SetUp();
 }
 
 TEST_F(ModelTest, LoadsUrdf) {
