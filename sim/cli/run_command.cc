@@ -174,6 +174,9 @@ void RunClosedLoop(RunOptions options) {
       ParseFlagValue("teleopbench run: --action", [&] { return loop::ParseActionMode(options.action); });
   TB_USAGE_UNLESS(options.gripper_input == "closedness" || options.gripper_input == "signed",
                   "teleopbench run: --gripper-input must be 'closedness' or 'signed', got '", options.gripper_input, "'");
+  TB_USAGE_UNLESS(options.loop.task.ik.position_weight > 0 || options.loop.task.ik.orientation_weight > 0,
+                  "teleopbench run: --ik-position-weight and --ik-orientation-weight are both 0: the IK would have "
+                  "nothing to track");
   options.loop.task.gripper_input =
       options.gripper_input == "signed" ? sim::GripperInput::kSigned : sim::GripperInput::kClosedness;
   if (options.pipeline.empty()) options.pipeline = "scenes/pipelines/so101_follower_" + options.action + ".yaml";

@@ -58,11 +58,24 @@ PoseError ComputeError(const mjtNum p_WT[3], const mjtNum quat_WT[4], const mjtN
 DifferentialIk::DifferentialIk(const Model& model, IkConfig config)
     : model_id_(model.id()), model_(model.raw()), config_(std::move(config)), ws_(std::make_unique<Workspace>(model)) {
   const mjModel* m = model.raw();
-  TB_THROW_UNLESS(config_.damping >= 0 && config_.position_weight >= 0 && config_.orientation_weight >= 0 &&
-                      config_.position_tolerance_m >= 0 && config_.orientation_tolerance_rad >= 0 &&
-                      config_.max_step_rad > 0 && config_.max_iterations >= 1,
-                  "sim::DifferentialIk: damping, weights and tolerances must be >= 0, max_step_rad > 0 and "
-                  "max_iterations >= 1");
+  // Each field named on its own (the CLI's flags are --ik-<field>), and NaN never passes.
+  const auto check = [](bool ok, const char* field, double value, const char* expected) {
+    TB_THROW_UNLESS(ok, "sim::DifferentialIk: ", field, " is ", value, "; expected ", expected);
+  };
+  const auto non_negative = [](double v) { return std::isfinite(v) && v >= 0; };
+  check(non_negative(config_.damping), "damping", config_.damping, "a finite value >= 0");
+  check(non_negative(config_.position_weight), "position_weight", config_.position_weight, "a finite value >= 0");
+  check(non_negative(config_.orientation_weight), "orientation_weight", config_.orientation_weight,
+        "a finite value >= 0");
+  check(config_.position_weight > 0 || config_.orientation_weight > 0, "position_weight + orientation_weight",
+        config_.position_weight + config_.orientation_weight, "> 0 (with both 0 the IK has nothing to track)");
+  check(non_negative(config_.position_tolerance_m), "position_tolerance_m", config_.position_tolerance_m,
+        "a finite value >= 0");
+  check(non_negative(config_.orientation_tolerance_rad), "orientation_tolerance_rad",
+        config_.orientation_tolerance_rad, "a finite value >= 0");
+  check(std::isfinite(config_.max_step_rad) && config_.max_step_rad > 0, "max_step_rad", config_.max_step_rad,
+        "a finite value > 0");
+  check(config_.max_iterations >= 1, "max_iterations", config_.max_iterations, ">= 1");
   const std::optional<int> site = model.FindId("site", config_.site);
   if (!site) {
     std::vector<std::string> sites;

@@ -147,6 +147,8 @@ for flag in "--control-rate 1e9" "--substeps 1e9" "--duration 1e12" "--device-de
   name=${flag%% *}
   expect "run${name}" 2 "${name}: must be in" "$bin" run $flag --out "$work/flags"
 done
+expect ik_no_objective 2 "--ik-position-weight and --ik-orientation-weight are both 0" \
+  "$bin" run --action task --ik-position-weight 0 --ik-orientation-weight 0 --out "$work/ik"
 expect run_memory 1 "MiB; the limit is 4096 MiB: shorten --duration or lower --control-rate" \
   "$bin" run --duration 86400 --control-rate 500 --out "$work/memory"
 for flag in "--drop 2" "--drop nan" "--silent-id 999" "--unplug-after -1" "--duration -1"; do
