@@ -55,7 +55,7 @@ struct EmulatedFaults {
 };
 
 struct EmulatedBusConfig {
-  std::string link_path;           ///< where the pty slave is symlinked (replaced atomically if it exists)
+  std::string link_path;           ///< where the pty slave is symlinked; an existing path must be a pty link
   int baud_rate = 1'000'000;       ///< for the wire-time model only (a pty has no baud rate)
   bool model_wire_time = true;     ///< pace replies like the wire; false: answer as fast as possible
   int return_delay_us = 0;         ///< initial Return_Delay_Time of every servo (rounded down to 2 us units)

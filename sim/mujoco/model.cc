@@ -271,30 +271,23 @@ std::span<const double> Data::qvel() const { return {data_->qvel, static_cast<st
 std::span<double> Data::ctrl() { return {data_->ctrl, static_cast<std::size_t>(nu_)}; }
 std::span<const double> Data::ctrl() const { return {data_->ctrl, static_cast<std::size_t>(nu_)}; }
 
-double& Data::qpos(QposAddress address) {
-  TB_DEMAND(address.value >= 0 && address.value < nq_);
-  return data_->qpos[address.value];
+namespace {
+
+// A typed id out of range is our bug, never bad input: the same policy as a Data of another model.
+template <typename T>
+T& CheckedElement(T* array, int size, int index) {
+  TB_DEMAND(index >= 0 && index < size);
+  return array[index];
 }
-double Data::qpos(QposAddress address) const {
-  TB_DEMAND(address.value >= 0 && address.value < nq_);
-  return data_->qpos[address.value];
-}
-double& Data::qvel(DofAddress address) {
-  TB_DEMAND(address.value >= 0 && address.value < nv_);
-  return data_->qvel[address.value];
-}
-double Data::qvel(DofAddress address) const {
-  TB_DEMAND(address.value >= 0 && address.value < nv_);
-  return data_->qvel[address.value];
-}
-double& Data::ctrl(ActuatorId actuator) {
-  TB_DEMAND(actuator.value >= 0 && actuator.value < nu_);
-  return data_->ctrl[actuator.value];
-}
-double Data::ctrl(ActuatorId actuator) const {
-  TB_DEMAND(actuator.value >= 0 && actuator.value < nu_);
-  return data_->ctrl[actuator.value];
-}
+
+}  // namespace
+
+double& Data::qpos(QposAddress address) { return CheckedElement(data_->qpos, nq_, address.value); }
+double Data::qpos(QposAddress address) const { return CheckedElement(data_->qpos, nq_, address.value); }
+double& Data::qvel(DofAddress address) { return CheckedElement(data_->qvel, nv_, address.value); }
+double Data::qvel(DofAddress address) const { return CheckedElement(data_->qvel, nv_, address.value); }
+double& Data::ctrl(ActuatorId actuator) { return CheckedElement(data_->ctrl, nu_, actuator.value); }
+double Data::ctrl(ActuatorId actuator) const { return CheckedElement(data_->ctrl, nu_, actuator.value); }
 
 void Step(const Model& model, Data& data) {
   TB_DEMAND(data.model_id() == model.id());

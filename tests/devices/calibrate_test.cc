@@ -90,16 +90,27 @@ TEST(CalibrationJsonTest, RefusesWhatWouldSilentlyLoseOrBendAValue) {
   }, ThrowsMessage<tb::Error>(HasSubstr("motor 'pan': 'id' 18446744073709551615 is out of range")));
 }
 
-TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
-  ScratchDir dir;
-  // The synthetic leader on the emulator's own clock: each SYNC READ of the positions sees the next 90 Hz frame, so
-  // the sweep covers whole cycles however slowly a loaded machine reads (no wall-clock timing in this test).
-  EmulatedBusConfig bus_config;
-  bus_config.step_per_sync_read = true;
-  auto emulator = StartEmulator(dir, bus_config);
+// The emulated arm with the synthetic leader on the emulator's own clock: each SYNC READ of the positions sees the
+// next 90 Hz frame, so a sweep covers whole cycles however slowly a loaded machine reads (no wall-clock timing in
+// these tests); and a bus on its port.
+struct SteppedEmulatedArm {
+  SteppedEmulatedArm()
+      : emulator(StartEmulator(dir, EmulatedBusConfig{.step_per_sync_read = true})),
+        port(SerialPortConfig{emulator->link_path()}),
+        bus(port, BusTiming{.return_delay_us = 0, .reply_timeout_us = 20000}) {}
 
-  SerialPort port(SerialPortConfig{emulator->link_path()});
-  FeetechBus bus(port, BusTiming{.return_delay_us = 0, .reply_timeout_us = 20000});
+  ScratchDir dir;
+  std::unique_ptr<EmulatedBus> emulator;
+  SerialPort port;
+  FeetechBus bus;
+};
+
+TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
+  SteppedEmulatedArm arm;
+  const ScratchDir& dir = arm.dir;
+  const auto& emulator = arm.emulator;
+  SerialPort& port = arm.port;
+  FeetechBus& bus = arm.bus;
   CalibrationUser user;
   int prompts = 0;
   user.wait_until_ready = [&](std::string_view) { ++prompts; };
@@ -158,19 +169,14 @@ TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
 }
 
 TEST(CalibrationFlowTest, ASweepTooShortToMeanAnythingIsRefused) {
-  ScratchDir dir;
-  EmulatedBusConfig bus_config;
-  bus_config.step_per_sync_read = true;
-  auto emulator = StartEmulator(dir, bus_config);
-  SerialPort port(SerialPortConfig{emulator->link_path()});
-  FeetechBus bus(port, BusTiming{.return_delay_us = 0, .reply_timeout_us = 20000});
+  SteppedEmulatedArm arm;
   CalibrationUser user;
   user.wait_until_ready = [](std::string_view) {};
   user.begin_sweep = [](std::string_view) {};
   int sweep_reads = 0;
   user.sweep_done = [&] { return ++sweep_reads >= 2; };  // two 90 Hz frames: each joint moves a few ticks
   std::ostringstream log;
-  EXPECT_THAT([&] { RunCalibrationFlow(bus, CalibrationFlowConfig{.sweep_interval_ms = 0}, user, log); },
+  EXPECT_THAT([&] { RunCalibrationFlow(arm.bus, CalibrationFlowConfig{.sweep_interval_ms = 0}, user, log); },
               ThrowsMessage<tb::Error>(AllOf(HasSubstr("joint 'shoulder_pan' (servo 1) moved only "),
                                              HasSubstr("a range needs at least 200: move every joint"))));
 }
