@@ -334,6 +334,56 @@ TEST(ClosedLoopTest, ActionLabelWithoutAnActuatorListsBothSides) {
   std::filesystem::remove(path);
 }
 
+// Sim time is the clock: physics must advance exactly one control period per tick.
+TEST(ClosedLoopTest, ATickThatIsNotOneControlPeriodOfPhysicsIsRefused) {
+  const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998_kv"});  // timestep 2 ms
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kJointPipeline));
+  devices::ProfileLeader leader(devices::ProfileLeaderConfig{});
+  ClosedLoopConfig config;
+  config.substeps = 7;  // 14 ms of physics in a 10 ms tick
+  EXPECT_THAT([&] { ClosedLoop loop(config, leader, graph, model); },
+              ThrowsMessage<tb::Error>(HasSubstr("7 substeps x timestep 0.002 s = 0.014 s of physics per tick, but "
+                                                 "the control period is 0.01 s")));
+  config.substeps = 0;
+  config.control_rate_hz = 300.0;  // 3.33 ms: no whole number of 2 ms steps
+  EXPECT_THAT([&] { ClosedLoop loop(config, leader, graph, model); },
+              ThrowsMessage<tb::Error>(HasSubstr("of physics per tick, but the control period is")));
+  config.control_rate_hz = 1000.0;  // 1 ms: shorter than one step
+  EXPECT_THAT([&] { ClosedLoop loop(config, leader, graph, model); },
+              ThrowsMessage<tb::Error>(HasSubstr("has timestep 0.002 s; it must be > 0 and at most the control "
+                                                 "period 0.001 s")));
+  config.control_rate_hz = 500.0;  // 2 ms: one step per tick is fine
+  EXPECT_NO_THROW(ClosedLoop(config, leader, graph, model));
+}
+
+TEST(ClosedLoopTest, ARunTooLargeForMemoryIsRefusedBeforeAllocating) {
+  const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998_kv"});
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kJointPipeline));
+  devices::ProfileLeader leader(devices::ProfileLeaderConfig{});
+  ClosedLoopConfig config;
+  config.duration_s = 86400.0;
+  config.control_rate_hz = 500.0;
+  EXPECT_THAT([&] { ClosedLoop loop(config, leader, graph, model); },
+              ThrowsMessage<tb::Error>(HasSubstr("records 43200001 ticks, about ")));
+}
+
+TEST(ClosedLoopTest, ALeaderWithoutAJointThePipelineNeedsIsRefusedBeforeTheRun) {
+  const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998_kv"});
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kJointPipeline));
+  devices::ProfileLeaderConfig partial;
+  partial.joint_names = {"shoulder_pan", "shoulder_lift", "gripper"};
+  devices::ProfileLeader leader(partial);
+  ClosedLoopConfig config;
+  config.duration_s = 1.0;
+  config.leader_description = "--stream 'partial.csv'";
+  ClosedLoop loop(config, leader, graph, model);
+  EXPECT_THAT([&] { loop.Run(); },
+              ThrowsMessage<tb::Error>(AllOf(HasSubstr("--stream 'partial.csv' has no joint [elbow_flex, wrist_flex, "
+                                                       "wrist_roll] that node 'leader' needs"),
+                                             HasSubstr("its frames name [shoulder_pan, shoulder_lift, gripper]"))));
+  EXPECT_EQ(loop.stats().ticks, 0) << "nothing ran";
+}
+
 TEST(ClosedLoopTest, TaskModeNamesTheExpectedActionWidth) {
   const sim::Model model = sim::Model::FromFile(Repo(kScene), sim::LoadOptions{"kp998_kv"});
   retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kJointPipeline));  // 6 joint targets
