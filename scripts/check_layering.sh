@@ -5,9 +5,11 @@
 #
 # Rules:
 #   retarget/ and devices/: no MuJoCo (<mujoco/...>, "mujoco..."), no GL/GLES/EGL/OSMesa/GLFW, no "sim/...".
-#   sim/mujoco/ and sim/scoring/ (the leaves): of retarget/ only retarget/core/; no devices/; no sim/loop or sim/cli.
+#   sim/mujoco/, sim/scoring/ and sim/render/ (the leaves): of retarget/ only retarget/core/; no devices/; no
+#                           sim/loop or sim/cli.
 #   sim/scoring/:           no MuJoCo, not even through sim/mujoco/.
-#   sim/:                   no GL (sim/loop and sim/cli compose everything else).
+#   sim/:                   no GL outside sim/render/, the one place that renders (sim/loop and sim/cli compose
+#                           everything else).
 #   retarget/:              no "devices/..." (devices sit beside the graph, not under it).
 #   devices/:               of retarget/ only retarget/core/ (so a device driver never drags in the graph,
 #                           nodes, pipeline files or kinematics).
@@ -75,12 +77,13 @@ check_tree() {
       sed 's/^\([^:]*:[0-9]*\):/\1: devices may include only retarget\/core: /')
     hits+=$'\n'
   fi
-  # sim/: its leaves mujoco/ and scoring/ include only retarget/core of the engine, no devices and no composer
-  # (loop/, cli/); scoring/ never MuJoCo; nothing in sim/ includes GL (rendering, when it lands, gets its own folder).
-  local sim_leaf_files=() scoring_files=() sim_files=()
+  # sim/: its leaves mujoco/, scoring/ and render/ include only retarget/core of the engine, no devices and no
+  # composer (loop/, cli/); scoring/ never MuJoCo; nothing in sim/ but render/ includes GL.
+  local sim_leaf_files=() scoring_files=() sim_files=() sim_gl_free_files=()
   if [ -d sim ]; then
     mapfile -d '' sim_files < <(find sim -type f \( -name '*.h' -o -name '*.cc' \) -print0 | sort -z)
-    mapfile -d '' sim_leaf_files < <(find sim/mujoco sim/scoring -type f \( -name '*.h' -o -name '*.cc' \) -print0 2>/dev/null | sort -z)
+    mapfile -d '' sim_gl_free_files < <(find sim -path sim/render -prune -o -type f \( -name '*.h' -o -name '*.cc' \) -print0 | sort -z)
+    mapfile -d '' sim_leaf_files < <(find sim/mujoco sim/scoring sim/render -type f \( -name '*.h' -o -name '*.cc' \) -print0 2>/dev/null | sort -z)
     mapfile -d '' scoring_files < <(find sim/scoring -type f \( -name '*.h' -o -name '*.cc' \) -print0 2>/dev/null | sort -z)
     files+=("${sim_files[@]}")
   fi
@@ -97,8 +100,8 @@ check_tree() {
     hits+=$(grep_includes "$mujoco_or_sim_mujoco" "${scoring_files[@]}" | sed 's/^\([^:]*:[0-9]*\):/\1: sim\/scoring includes MuJoCo: /')
     hits+=$'\n'
   fi
-  if [ ${#sim_files[@]} -gt 0 ]; then
-    hits+=$(grep_includes "$gl" "${sim_files[@]}" | sed 's/^\([^:]*:[0-9]*\):/\1: GL include in sim: /')
+  if [ ${#sim_gl_free_files[@]} -gt 0 ]; then
+    hits+=$(grep_includes "$gl" "${sim_gl_free_files[@]}" | sed 's/^\([^:]*:[0-9]*\):/\1: GL include in sim outside sim\/render: /')
     hits+=$'\n'
   fi
   # Drop the blank separators.
@@ -185,8 +188,12 @@ self_test() {
     'sim/scoring/bad.h=#include "devices/leader_device.h"' || failed=1
   self_test_case 'sim/mujoco "sim/loop/..."' 1 "sim/mujoco/bad.h:1: a sim leaf includes sim/loop or sim/cli" \
     'sim/mujoco/bad.h=#include "sim/loop/closed_loop.h"' || failed=1
-  self_test_case 'sim/loop <GL/osmesa.h>' 1 "sim/loop/bad.cc:1: GL include in sim" \
+  self_test_case 'sim/loop <GL/osmesa.h>' 1 "sim/loop/bad.cc:1: GL include in sim outside sim/render" \
     'sim/loop/bad.cc=#include <GL/osmesa.h>' || failed=1
+  self_test_case 'sim/render <GL/osmesa.h> <EGL/egl.h> "sim/mujoco/..."' 0 "layering: ok" \
+    'sim/render/r.cc=#include <GL/osmesa.h>\n#include <EGL/egl.h>\n#include "sim/mujoco/model.h"' || failed=1
+  self_test_case 'sim/render "sim/loop/..."' 1 "sim/render/bad.h:1: a sim leaf includes sim/loop or sim/cli" \
+    'sim/render/bad.h=#include "sim/loop/closed_loop.h"' || failed=1
 
   # A missing ROOT/retarget is a usage error, not a pass.
   local empty out rc=0

@@ -10,6 +10,8 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liburdfdom-dev
   # MuJoCo follower (libqhull-dev is needed for Debian's mujoco CMake target to generate)
   libmujoco-dev libqhull-dev
+  # offscreen rendering: OSMesa (the default), EGL surfaceless (needs Mesa's DRI drivers), PNG through stb
+  libosmesa6-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libstb-dev
   # mujoco-testspeed, the outside reference for the closed-loop benchmark
   libmujoco-samples
   # recording and replay: MCAP chunk compression and the FlatBuffers joint-state schema

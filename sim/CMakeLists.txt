@@ -2,6 +2,7 @@
 # the only place besides the tests that catches exceptions.
 add_subdirectory(mujoco)
 add_subdirectory(scoring)
+add_subdirectory(render)
 add_subdirectory(loop)
 
 # tb::cli -- the commands, as a library (MuJoCo's libsimulate pattern): tests link the code that ships, and
@@ -9,13 +10,14 @@ add_subdirectory(loop)
 add_library(tb_cli
   cli/device_commands.cc
   cli/recording_commands.cc
+  cli/render_command.cc
   cli/retarget_command.cc
   cli/run_command.cc
   cli/stream_spec.cc
   cli/usage.cc
 )
 add_library(tb::cli ALIAS tb_cli)
-target_link_libraries(tb_cli PUBLIC tb::pipeline tb::loop tb::mcap tb::replay tb::feetech CLI11::CLI11)
+target_link_libraries(tb_cli PUBLIC tb::pipeline tb::loop tb::render tb::mcap tb::replay tb::feetech CLI11::CLI11)
 tb_configure_target(tb_cli)
 
 add_executable(teleopbench cli/main.cc)

@@ -13,6 +13,7 @@
 #include "retarget/core/error.h"
 #include "sim/cli/device_commands.h"
 #include "sim/cli/recording_commands.h"
+#include "sim/cli/render_command.h"
 #include "sim/cli/retarget_command.h"
 #include "sim/cli/run_command.h"
 #include "sim/cli/usage.h"
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   tb::cli::AddRunCommand(app);
   tb::cli::AddDeviceCommands(app);
   tb::cli::AddRecordingCommands(app);
+  tb::cli::AddRenderCommand(app);
 
   try {
     // Subcommand callbacks run inside parse(), so a command's exceptions arrive here too.

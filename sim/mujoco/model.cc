@@ -192,6 +192,20 @@ std::optional<double> Model::KeyframeJointPosition(std::string_view key, std::st
   return m->key_qpos[*key_id * m->nq + m->jnt_qposadr[*joint_id]];
 }
 
+std::vector<std::string> Model::JointNames() const {
+  std::vector<std::string> names;
+  for (int j = 0; j < model_->njnt; ++j) names.emplace_back(model_->names + model_->name_jntadr[j]);
+  return names;
+}
+
+std::optional<QposAddress> Model::JointQposAddress(std::string_view joint) const {
+  const std::optional<int> id = FindId("joint", joint);
+  if (!id) return std::nullopt;
+  const int type = model_->jnt_type[*id];
+  if (type != mjJNT_HINGE && type != mjJNT_SLIDE) return std::nullopt;
+  return QposAddress{model_->jnt_qposadr[*id]};
+}
+
 void Model::ApplyGainPreset(const std::string& name) {
   mjModel* m = model_.get();
   const std::string full_name = kGainPresetPrefix + name;

@@ -119,6 +119,12 @@ class Model {
   /// The position of hinge or slide joint `joint` in keyframe `key`; nullopt if either does not exist.
   std::optional<double> KeyframeJointPosition(std::string_view key, std::string_view joint) const;
 
+  /// The joints' names, in the model's order.
+  std::vector<std::string> JointNames() const;
+  /// Where hinge or slide joint `joint` sits in qpos; nullopt if there is no such joint (or it is a ball or free
+  /// joint, which take more than one entry).
+  std::optional<QposAddress> JointQposAddress(std::string_view joint) const;
+
   /// Id of the named MuJoCo object, or none. `type` is one of "body", "joint", "site", "actuator", "camera",
   /// "geom", "key". @throws std::exception for another type.
   std::optional<int> FindId(std::string_view type, std::string_view name) const;

@@ -93,4 +93,18 @@ read -r -t 10 answer2 <&"$from_tb" || fail "no answer to the second frame within
 exec {to_tb}>&-
 wait "$retarget_pid" || fail "interactive run exited with $?"
 
+# render: one still as PNG (the 8-byte PNG signature, the size in its IHDR), and errors that name what is wrong.
+"$bin" render "$src/scenes/so101_follower.xml" --keyframe home --joint shoulder_pan=0.5 --camera front \
+  --size 96x64 --out "$work/still.png" 2>"$work/render.err" || fail "render exited with $?: $(cat "$work/render.err")"
+[[ $(head -c 8 "$work/still.png" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] || fail "render wrote no PNG"
+[[ $(od -An -tu1 -j16 -N8 "$work/still.png" | tr -s ' ') == " 0 0 0 96 0 0 0 64" ]] || fail "render: wrong PNG size"
+status=0
+"$bin" render "$src/scenes/so101_follower.xml" --joint elbow=1 --out "$work/x.png" 2>"$work/render_joint.err" || status=$?
+[[ $status -eq 2 ]] || fail "render with an unknown joint exited with $status"
+grep -q "has no hinge or slide joint of that name; its hinge and slide joints are \[shoulder_pan, " "$work/render_joint.err" ||
+  fail "render joint error: $(cat "$work/render_joint.err")"
+status=0
+"$bin" render "$src/scenes/so101_follower.xml" --size 9000x10 --out "$work/x.png" 2>/dev/null || status=$?
+[[ $status -eq 2 && ! -e "$work/x.png" ]] || fail "render with a bad size exited with $status"
+
 echo "cli_smoke: OK"

@@ -1,0 +1,97 @@
+#pragma once
+
+// Offscreen rendering of a MuJoCo scene to RGB frames, through MuJoCo's own renderer (mjv/mjr) on an offscreen GL
+// context (gl_context.h): no display, any size, rows top-down, nothing allocated per frame.
+//
+//   sim::OffscreenRenderer renderer(model, {.width = 640, .height = 480, .camera = sim::ParseCamera("front")});
+//   std::vector<std::uint8_t> rgb(renderer.frame_bytes());
+//   renderer.Render(data, rgb);                        // 640 x 480 x 3 bytes, the top row first
+//
+// The renderer keeps its own copy of the model (mj_copyModel): the offscreen buffer's size and sample count are
+// model fields that mjr_makeContext reads, and the caller's Model stays const. MuJoCo's outputs are deterministic
+// here: the same scene, state and settings give the same bytes, with OSMesa and with EGL on Mesa's llvmpipe.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "sim/mujoco/model.h"
+#include "sim/render/gl_context.h"
+
+namespace tb::sim {
+
+/// Which camera renders.
+struct CameraSpec {
+  enum class Kind {
+    kFree,   ///< MuJoCo's free camera about the model's centre (or `lookat`, `distance`, `azimuth`, `elevation`)
+    kNamed,  ///< a <camera> of the model, by name
+    kTrack,  ///< a free camera that follows a body: the end-effector site's body, or `name`'s body
+  };
+  Kind kind = Kind::kFree;
+  std::string name;  ///< kNamed: the camera; kTrack: a body (empty: the body of site "ee")
+  std::optional<std::array<double, 3>> lookat;  ///< kFree: m; unset: the model's centre
+  std::optional<double> distance;               ///< kFree, kTrack: m
+  std::optional<double> azimuth;                ///< deg
+  std::optional<double> elevation;              ///< deg
+};
+
+/// "free", "track", "track:BODY" or a camera name.
+CameraSpec ParseCamera(std::string_view text);
+
+/// Rendering quality. kFast (the default, for CI): no multisampling, no shadows, no reflections, about 5x faster
+/// on a software rasteriser. kNice: 4x MSAA, shadows and reflections, as MuJoCo's viewer.
+enum class RenderQuality { kFast, kNice };
+
+/// "fast" or "nice". @throws std::exception listing both otherwise.
+RenderQuality ParseRenderQuality(std::string_view name);
+
+struct RenderConfig {
+  int width = 640;   ///< pixels, in [kMinRenderSide, kMaxRenderSide]
+  int height = 480;
+  CameraSpec camera;
+  RenderQuality quality = RenderQuality::kFast;
+  GlBackend backend = GlBackend::kOsmesa;
+};
+
+inline constexpr int kMinRenderSide = 16;
+inline constexpr int kMaxRenderSide = 4096;
+
+/// Renders frames of one model. Not copyable; use it on the thread that made it (its GL context is current there).
+class OffscreenRenderer {
+ public:
+  /// Creates the GL context, copies the model with the requested offscreen size, and resolves the camera.
+  /// @throws std::exception naming the size, camera (listing the model's cameras) or body if one is wrong, or the
+  ///         GL backend if it cannot be created.
+  OffscreenRenderer(const Model& model, RenderConfig config);
+  ~OffscreenRenderer();
+  OffscreenRenderer(const OffscreenRenderer&) = delete;
+  OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
+
+  int width() const { return config_.width; }
+  int height() const { return config_.height; }
+  /// width x height x 3: the size of one RGB frame.
+  std::size_t frame_bytes() const;
+  const RenderConfig& config() const { return config_; }
+
+  /// Renders `data`'s current state (positions as they are: call Forward after writing qpos) into `rgb`, 8-bit RGB,
+  /// rows top-down. `overlay` (optional) is drawn top-left in MuJoCo's font: lines separated by '\n', each with a
+  /// tab between a label and its value. Does not allocate.
+  /// @pre data was made for the model given at construction (checked; aborts otherwise); rgb.size() == frame_bytes().
+  void Render(Data& data, std::span<std::uint8_t> rgb, const char* overlay_labels = nullptr,
+              const char* overlay_values = nullptr);
+
+ private:
+  struct Mujoco;  // MuJoCo's scene, context, camera and options (renderer.cc)
+  RenderConfig config_;
+  std::uint64_t model_id_ = 0;
+  GlContext gl_;
+  std::unique_ptr<Mujoco> mujoco_;
+  std::unique_ptr<std::uint8_t[]> row_;  // one row, for flipping bottom-up to top-down in place
+};
+
+}  // namespace tb::sim
