@@ -12,6 +12,8 @@ packages=(
   libmujoco-dev libqhull-dev
   # offscreen rendering: OSMesa (the default), EGL surfaceless (needs Mesa's DRI drivers), PNG through stb
   libosmesa6-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libstb-dev
+  # video: H.264 (libx264 inside Debian's libavcodec) in MP4, encoded in-process
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   # mujoco-testspeed, the outside reference for the closed-loop benchmark
   libmujoco-samples
   # recording and replay: MCAP chunk compression and the FlatBuffers joint-state schema
