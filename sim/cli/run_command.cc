@@ -5,13 +5,19 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <string>
 
 #include "retarget/core/error.h"
 #include "retarget/pipeline/pipeline_file.h"
+#include "retarget/core/atomic_file.h"
+#include "sim/cli/render_command.h"
 #include "sim/cli/stream_spec.h"
 #include "sim/cli/usage.h"
+#include "sim/loop/capture.h"
 #include "sim/loop/run_report.h"
+#include "sim/mujoco/ghost.h"
 #include "sim/mujoco/model.h"
 
 namespace tb::cli {
@@ -67,6 +73,23 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
   stream.profile.duration_s = options.loop.duration_s;
   stream.profile.center = loop::SyntheticLeaderCenter(model, stream.profile);
   return MakeLeaderDevice(spec, stream);
+}
+
+// The capture's settings from the flags (the files are placed in the run's output folder later).
+loop::CaptureConfig MakeCaptureConfig(const RunOptions& options) {
+  const auto [width, height] = ParseImageSize(options.size, "teleopbench run: --size");
+  TB_USAGE_UNLESS(!options.video || (width % 2 == 0 && height % 2 == 0), "teleopbench run: --size '", options.size,
+                  "': a video needs even sides (H.264 4:2:0)");
+  loop::CaptureConfig config;
+  config.render.width = width;
+  config.render.height = height;
+  config.render.camera = sim::ParseCamera(options.camera);
+  config.render.quality =
+      ParseFlagValue("teleopbench run: --quality", [&] { return sim::ParseRenderQuality(options.quality); });
+  config.render.backend = ParseFlagValue("teleopbench run: --gl", [&] { return sim::ParseGlBackend(options.gl); });
+  config.fps = options.fps;
+  config.hud = !options.no_hud;
+  return config;
 }
 
 void AddFaultOptions(CLI::App* command, const std::string& prefix, loop::FaultConfig& faults,
@@ -164,8 +187,22 @@ void AddRunCommand(CLI::App& app) {
   command->add_flag("--ghost", options->loop.pose_ghost, "Pose the scene's ghost leader from the leader's joints");
   command->add_flag("--strict", options->strict,
                     "Refuse an MCAP recording that was cut short (default: use the part kept, with a warning)");
-  command->add_option("--out", options->out, "Output directory for report.json and timeseries.csv")
+  command->add_option("--out", options->out,
+                      "Output folder for report.json, timeseries.csv (and video.mp4, frames), replaced as a whole")
       ->capture_default_str();
+  command->add_flag("--video", options->video, "Capture the run to DIR/video.mp4 (H.264), the ghost leader and a HUD in it");
+  command->add_flag("--frames", options->frames, "Capture the run as PNG frames DIR/frame_NNNNNN.png");
+  command->add_option("--camera", options->camera, "Capture camera: a camera of the scene, free, track or track:BODY")
+      ->capture_default_str();
+  command->add_option("--size", options->size, "Capture size WxH (even sides for video)")->capture_default_str();
+  command->add_option("--fps", options->fps, "Capture frames per second of sim time")
+      ->capture_default_str()
+      ->check(InRange(1, 240));
+  command->add_option("--quality", options->quality, "Capture quality: fast (CI) or nice (MSAA, shadows, reflections)")
+      ->capture_default_str();
+  command->add_option("--gl", options->gl, "GL backend: osmesa or egl")->capture_default_str();
+  command->add_flag("--no-hud", options->no_hud, "Capture without the HUD (time, joint errors, events)");
+  command->add_flag("--no-ghost", options->no_ghost, "Capture without the ghost leader");
   command->callback([options] { RunClosedLoop(*options); });
 }
 
@@ -202,26 +239,48 @@ void RunClosedLoop(RunOptions options) {
   // Before the run, not after it; a usage error: the flag names a folder the run may not replace.
   ParseFlagValue("teleopbench run", [&] { loop::CheckRunOutputFolder(options.out, "--out"); });
 
+  const bool capturing = options.video || options.frames;
+  std::optional<loop::CaptureConfig> capture_config;
+  if (capturing) capture_config = MakeCaptureConfig(options);
+  options.loop.pose_ghost = options.loop.pose_ghost || (capturing && !options.no_ghost);
+  if (capture_config && options.loop.pose_ghost) capture_config->render.extra_geom_groups = {sim::kGhostGeomGroup};
+
   const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset});
   ParseFlagValue("teleopbench run: --initial-pose", [&] { loop::CheckInitialPose(options.loop.initial_pose, model); });
   retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
   std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
   options.loop.leader_description = "--stream '" + options.stream + "'";
   loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
+
+  // Every output goes into a temporary folder beside --out, swapped in whole at the end (or removed).
+  PendingDirectory out(options.out, "teleopbench run: --out");
+  std::optional<loop::RunCapture> capture;
+  if (capture_config) {
+    if (options.video) capture_config->video = out.temporary() / "video.mp4";
+    if (options.frames) capture_config->frames_dir = out.temporary();
+    capture.emplace(model, *capture_config);
+    closed_loop.SetObserver(&*capture);
+  }
   closed_loop.Run();
   const scoring::RunScores scores = closed_loop.ComputeScores();
-  loop::WriteRunOutputs(options.out,
+  loop::WriteRunOutputs(out.temporary(),
                         {{"scene", options.scene},
                          {"preset", options.preset},
                          {"stream", options.stream},
                          {"pipeline", options.pipeline}},
                         closed_loop, scores);
+  out.Commit();
   std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
   const loop::ClosedLoopStats& stats = closed_loop.stats();
-  std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s/report.json and %s/timeseries.csv\n",
+  std::string captured;
+  if (options.video) captured += ", video.mp4";
+  if (options.frames) captured += ", frame_*.png";
+  if (capture) captured += " (" + std::to_string(capture->frames()) + " frames)";
+  std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s: report.json, "
+                       "timeseries.csv%s\n",
                static_cast<long long>(stats.ticks), stats.wall_time_s,
                stats.wall_time_s > 0 ? static_cast<double>(stats.ticks) / stats.wall_time_s : 0.0,
-               options.out.c_str(), options.out.c_str());
+               options.out.c_str(), captured.c_str());
 }
 
 }  // namespace tb::cli

@@ -26,6 +26,16 @@ struct RunOptions {
   std::string gripper_input = "closedness";  ///< task mode: "closedness" ([0, 1]) or "signed" ([-1, 1])
   std::string out = "out/run";
   bool strict = false;  ///< a recording cut short is an error, not a warning
+  // Capture (sim/loop/capture.h): into the --out folder, beside report.json.
+  bool video = false;            ///< DIR/video.mp4
+  bool frames = false;           ///< DIR/frame_NNNNNN.png
+  std::string camera = "front";  ///< a camera of the scene, free, track or track:BODY
+  std::string size = "640x480";
+  int fps = 30;
+  std::string quality = "fast";
+  std::string gl = "osmesa";
+  bool no_hud = false;
+  bool no_ghost = false;  ///< capture without the ghost leader (it is posed by default when capturing)
   std::vector<std::string> device_offsets;  ///< "joint=rad"
   std::vector<std::string> actuator_offsets;
   std::vector<double> x_fl;                 ///< task mode: leader base in follower base, [x y z qx qy qz qw]

@@ -1,12 +1,13 @@
 # tb::loop -- the closed loop: fault and latency links (no MuJoCo) and the loop that wires a leader device, the
 # retargeting graph, the MuJoCo follower and the scoring recorder together.
 add_library(tb_loop
+  capture.cc
   closed_loop.cc
   faults.cc
   run_report.cc
 )
 add_library(tb::loop ALIAS tb_loop)
-target_link_libraries(tb_loop PUBLIC tb::core tb::devices tb::retarget tb::sim tb::scoring
+target_link_libraries(tb_loop PUBLIC tb::core tb::devices tb::retarget tb::sim tb::scoring tb::render
                               PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(tb_loop PRIVATE TB_VERSION="${PROJECT_VERSION}")
 tb_configure_target(tb_loop)

@@ -344,7 +344,12 @@ void ClosedLoop::Run() {
   stats_.limits = std::move(limits);
   const std::int64_t ticks = static_cast<std::int64_t>(recorder_->capacity());
   const auto wall_start = std::chrono::steady_clock::now();
-  for (std::int64_t k = 0; k < ticks; ++k) Tick(k * period_ns_);
+  if (observer_ != nullptr) observer_->OnRunStart(*this);
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    Tick(k * period_ns_);
+    if (observer_ != nullptr) observer_->OnTick(*this, data_, (k + 1) * period_ns_);
+  }
+  if (observer_ != nullptr) observer_->OnRunEnd(*this);
   stats_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   stats_.device = device_.counters();
   stats_.device_link = device_link_->counters();

@@ -120,6 +120,19 @@ struct ClosedLoopStats {
   double wall_time_s = 0.0;              ///< not deterministic: for speed reports only
 };
 
+class ClosedLoop;
+
+/// Watches a run tick by tick, e.g. to capture video: called on the loop's thread, OnTick at the end of every tick
+/// (after the physics, with the state at `end_ns` of sim time). OnTick is on the per-tick path: it must not
+/// allocate. Exceptions from OnRunStart and OnRunEnd end the run.
+class TickObserver {
+ public:
+  virtual ~TickObserver() = default;
+  virtual void OnRunStart(const ClosedLoop& /*loop*/) {}
+  virtual void OnTick(const ClosedLoop& loop, sim::Data& data, std::int64_t end_ns) = 0;
+  virtual void OnRunEnd(const ClosedLoop& /*loop*/) {}
+};
+
 class ClosedLoop {
  public:
   /// Resolves everything once: the leaf input, the action output and its labels, the actuators, the scored joints.
@@ -135,6 +148,12 @@ class ClosedLoop {
   /// @throws std::exception before the first step if the device's frames do not name every joint the leader node
   ///         needs (naming the missing joints and the device's), which would otherwise run with no leader at all.
   void Run();
+
+  /// The device -> graph link's counts so far in the current run (dropped, overwritten samples), for live displays.
+  FaultCounters device_link_counters() const { return device_link_ ? device_link_->counters() : FaultCounters{}; }
+
+  /// Sets (or, with nullptr, clears) the observer of the next runs; it must outlive them.
+  void SetObserver(TickObserver* observer) { observer_ = observer; }
 
   /// Computes the end-effector poses of the run from its recorded joints (the target: the commanded pose in task
   /// mode, the site at the clamped command in joint mode; the unclamped target in joint mode: the site at the
@@ -212,6 +231,7 @@ class ClosedLoop {
   std::vector<sim::QposAddress> chain_unscored_qpos_;  // the qpos address of each chain joint that is not scored
   std::vector<int> scored_action_;           // joint mode, per scored joint: index into the action
   ClosedLoopStats stats_;
+  TickObserver* observer_ = nullptr;
   // Per-tick scratch, sized once.
   JointStateFrame device_frame_;
   std::vector<double> leader_values_;

@@ -199,8 +199,6 @@ std::string LagCell(const scoring::LagEstimate& lag) {
 
 void WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
                      const ClosedLoop& loop, const scoring::RunScores& scores) {
-  CheckRunOutputFolder(directory, "WriteRunOutputs()");
-  PendingDirectory folder(directory, "WriteRunOutputs()");
 
   const ClosedLoopConfig& config = loop.config();
   json report;
@@ -224,9 +222,19 @@ void WriteRunOutputs(const std::filesystem::path& directory, const RunDescriptio
                            {"ticks_per_second", loop.stats().wall_time_s > 0
                                                     ? static_cast<double>(loop.stats().ticks) / loop.stats().wall_time_s
                                                     : 0.0}};
-  WriteFileAtomically(folder.temporary() / kRunOutputFiles[0], report.dump(2) + "\n", "WriteRunOutputs()");
-  WriteFileAtomically(folder.temporary() / kRunOutputFiles[1], TimeseriesCsv(loop), "WriteRunOutputs()");
-  folder.Commit();
+  WriteFileAtomically(directory / kRunOutputFiles[0], report.dump(2) + "\n", "WriteRunOutputs()");
+  WriteFileAtomically(directory / kRunOutputFiles[1], TimeseriesCsv(loop), "WriteRunOutputs()");
+}
+
+bool IsRunOutputName(std::string_view name) {
+  if (std::find(kRunOutputFiles.begin(), kRunOutputFiles.end(), name) != kRunOutputFiles.end()) return true;
+  // frame_NNNNNN.png
+  constexpr std::string_view kPrefix = "frame_", kSuffix = ".png";
+  if (!name.starts_with(kPrefix) || !name.ends_with(kSuffix) || name.size() <= kPrefix.size() + kSuffix.size()) {
+    return false;
+  }
+  const std::string_view digits = name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+  return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_view flag) {
@@ -240,8 +248,7 @@ void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_vi
   for (; it != std::filesystem::directory_iterator(); it.increment(error)) {
     TB_THROW_UNLESS(!error, flag, " '", directory.string(), "': cannot list it: ", error.message());
     const std::string name = it->path().filename().string();
-    const bool ours = std::find(kRunOutputFiles.begin(), kRunOutputFiles.end(), name) != kRunOutputFiles.end();
-    TB_THROW_UNLESS(ours, flag, " '", directory.string(), "' holds '", name,
+    TB_THROW_UNLESS(IsRunOutputName(name), flag, " '", directory.string(), "' holds '", name,
                     "', which a run does not write; the outputs replace the folder as a whole, so name a new or "
                     "empty folder (or one an earlier run wrote)");
   }

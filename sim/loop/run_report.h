@@ -18,18 +18,21 @@ namespace tb::loop {
 /// What the report echoes of the run's set-up besides the loop config (file paths, names, the CLI line).
 using RunDescription = std::map<std::string, std::string>;
 
-/// The files a run writes into its output folder.
-inline constexpr std::array<std::string_view, 2> kRunOutputFiles = {"report.json", "timeseries.csv"};
+/// The files a run writes into its output folder: these, and the frames frame_NNNNNN.png (RunCapture).
+inline constexpr std::array<std::string_view, 3> kRunOutputFiles = {"report.json", "timeseries.csv", "video.mp4"};
+
+/// Whether `name` is a file a run writes into its output folder.
+bool IsRunOutputName(std::string_view name);
 
 /// Checks that `directory` can take a run's outputs: it does not exist yet, or it is a folder that holds only files a
-/// run writes (kRunOutputFiles), since the new outputs replace the folder as a whole. `flag` names it in messages.
-/// @throws std::exception naming the folder and the first foreign entry otherwise.
+/// run writes (IsRunOutputName), since the new outputs replace the folder as a whole (tb::PendingDirectory: the
+/// caller writes everything into a temporary folder beside it and swaps it in, so that a reader never sees a new
+/// report beside an old time series and a failed run leaves the previous outputs as they were). `flag` names it in
+/// messages. @throws std::exception naming the folder and the first foreign entry otherwise.
 void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_view flag);
 
-/// Writes report.json and timeseries.csv into a temporary folder beside `directory` and swaps it in as a whole
-/// (tb::PendingDirectory), so that a reader never sees a new report beside an old time series, and a failure leaves
-/// the previous outputs as they were. Runs CheckRunOutputFolder first.
-/// @throws std::exception naming the file or folder on I/O failure.
+/// Writes report.json and timeseries.csv into `directory` (an existing folder: the run's pending output folder).
+/// @throws std::exception naming the file on I/O failure.
 void WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
                      const ClosedLoop& loop, const scoring::RunScores& scores);
 

@@ -19,6 +19,10 @@
 namespace tb::sim {
 
 /// Poses the ghost leader of one model. Keeps a pointer to the model: the Model must outlive it.
+/// The geom group of the ghost's visual geoms in teleopbench's scenes: hidden by MuJoCo's default visualisation
+/// (groups 0-2), so the ghost shows only where a renderer asks for it.
+inline constexpr int kGhostGeomGroup = 3;
+
 class GhostPoser {
  public:
   /// @param joint_names  the leader's joints in the order PoseGhost receives them; each must be a follower joint

@@ -75,13 +75,19 @@ OffscreenRenderer::OffscreenRenderer(const Model& model, RenderConfig config)
   m->vis.quality.offsamples = nice ? 4 : 0;
 
   mjv_defaultOption(&mj.option);
+  for (const int group : config_.extra_geom_groups) {
+    TB_THROW_UNLESS(group >= 0 && group < mjNGROUP, "OffscreenRenderer: geom group ", group, " is outside [0, ",
+                    mjNGROUP - 1, "]");
+    mj.option.geomgroup[group] = 1;
+  }
   mjv_defaultScene(&mj.scene);
   mjv_makeScene(m, &mj.scene, kMaxSceneGeoms);
   mj.scene_made = true;
   mj.scene.flags[mjRND_SHADOW] = nice ? 1 : 0;
   mj.scene.flags[mjRND_REFLECTION] = nice ? 1 : 0;
   mjr_defaultContext(&mj.context);
-  mjr_makeContext(m, &mj.context, mjFONTSCALE_150);
+  // MuJoCo's overlay font in pixels does not scale with the image: the smaller font below 720 rows.
+  mjr_makeContext(m, &mj.context, config_.height < 720 ? mjFONTSCALE_100 : mjFONTSCALE_150);
   mj.context_made = true;
   mjr_setBuffer(mjFB_OFFSCREEN, &mj.context);
   TB_THROW_UNLESS(mj.context.currentBuffer == mjFB_OFFSCREEN && mj.context.offWidth == config_.width &&

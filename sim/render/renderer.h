@@ -19,6 +19,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "sim/mujoco/model.h"
 #include "sim/render/gl_context.h"
@@ -54,6 +55,8 @@ struct RenderConfig {
   int width = 640;   ///< pixels, in [kMinRenderSide, kMaxRenderSide]
   int height = 480;
   CameraSpec camera;
+  /// Geom groups shown besides MuJoCo's default 0-2 (e.g. sim::kGhostGeomGroup), each in [0, 5].
+  std::vector<int> extra_geom_groups;
   RenderQuality quality = RenderQuality::kFast;
   GlBackend backend = GlBackend::kOsmesa;
 };

@@ -76,6 +76,14 @@ check_outputs "$work/task" 201
   2>"$work/trace.err" || fail "--stream recordings/so101_bipu_startled.csv exited with $?: $(cat "$work/trace.err")"
 check_outputs "$work/trace" 201
 
+# Capture: video.mp4 beside report.json, with the frames the run implies (1 s at 100 Hz ends at 1.01 s: 31 frames
+# at 30 fps), and the summary line saying so.
+"$bin" run --duration 1 --video --size 160x120 --out "$work/video" >/dev/null 2>"$work/video.err" ||
+  fail "--video exited with $?: $(cat "$work/video.err")"
+[[ -s "$work/video/video.mp4" && -s "$work/video/report.json" ]] || fail "--video: $(ls -A "$work/video")"
+grep -qF "report.json, timeseries.csv, video.mp4 (31 frames)" "$work/video.err" || fail "--video: $(cat "$work/video.err")"
+[[ $(head -c 8 "$work/video/video.mp4" | tail -c 4) == ftyp ]] || fail "video.mp4 is not an MP4"
+
 # expect_error NAME CODE TEXT ARGS...: exits CODE (2: a usage error, 1: any other) with exactly one stderr line that
 # contains TEXT.
 expect_error() {
@@ -96,8 +104,13 @@ expect_error live_stream 2 "a live device cannot keep up; record it first" --dur
   --out "$work/live_stream"
 expect_error bad_pose 2 "--initial-pose: initial pose 'sofa' is not one of [leader, zero, home, rest]" --duration 2 \
   --initial-pose sofa --out "$work/bad_pose"
+expect_error odd_video 2 "--size '161x120': a video needs even sides" --duration 1 --video --size 161x120 \
+  --out "$work/odd_video"
+expect_error bad_camera 1 "has no camera 'behind'; its cameras are [front, side, top]" --duration 1 --video \
+  --camera behind --out "$work/bad_camera"
 expect_error bad_window 2 "--score-from must be in [0, --duration = 2)" --duration 2 --score-from 2 --out "$work/bad_window"
-[[ ! -e $work/missing && ! -e $work/bad_offset && ! -e $work/bad_pose && ! -e $work/bad_window ]] ||
+[[ ! -e $work/missing && ! -e $work/bad_offset && ! -e $work/bad_pose && ! -e $work/bad_window &&
+   ! -e $work/odd_video && ! -e $work/bad_camera ]] ||
   fail "a failed run left an output directory"
 
 echo "run_smoke: OK"

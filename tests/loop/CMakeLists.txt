@@ -6,3 +6,9 @@ tb_add_test(loop_tests
 tb_add_test(loop_allocation_tests
   SOURCES loop_allocation_test.cc
   LIBS tb::loop tb::pipeline tb_allocation_counter)
+
+# Video and frames of a run (label render: it renders offscreen).
+tb_add_test(capture_tests
+  SOURCES capture_test.cc
+  LIBS tb::loop tb::pipeline PkgConfig::TB_STB PkgConfig::TB_LIBAV
+  LABELS render)

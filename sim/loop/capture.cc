@@ -1,0 +1,113 @@
+#include "sim/loop/capture.h"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "retarget/core/error.h"
+#include "sim/mujoco/actuators.h"
+#include "sim/render/png.h"
+
+namespace tb::loop {
+namespace {
+
+constexpr int kMaxFps = 240;
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+// Appends printf-formatted text at `used` without overflowing `buffer` (the HUD is cut, never the memory).
+template <std::size_t N, typename... Args>
+void Append(std::array<char, N>& buffer, std::size_t& used, const char* format, Args... args) {
+  if (used >= N) return;
+  const int written = std::snprintf(buffer.data() + used, N - used, format, args...);
+  if (written > 0) used = std::min(N - 1, used + static_cast<std::size_t>(written));
+}
+
+}  // namespace
+
+RunCapture::RunCapture(const sim::Model& model, CaptureConfig config)
+    : config_(std::move(config)), renderer_(model, config_.render), model_(&model), rgb_(renderer_.frame_bytes()) {
+  TB_THROW_UNLESS(!config_.video.empty() || !config_.frames_dir.empty(),
+                  "RunCapture: nothing to capture: give a video file, a frames folder or both");
+  TB_THROW_UNLESS(config_.fps >= 1 && config_.fps <= kMaxFps, "RunCapture: fps ", config_.fps, " is outside [1, ",
+                  kMaxFps, "]");
+  TB_THROW_UNLESS(config_.video.empty() || (config_.render.width % 2 == 0 && config_.render.height % 2 == 0),
+                  "RunCapture: video size ", config_.render.width, "x", config_.render.height,
+                  " must be even (H.264 4:2:0)");
+}
+
+RunCapture::~RunCapture() = default;
+
+void RunCapture::OnRunStart(const ClosedLoop& loop) {
+  next_frame_ = 0;
+  last_events_ = {};
+  const sim::ActuatorMap actuators(*model_);
+  hud_actuators_.clear();
+  hud_qpos_.clear();
+  for (const std::string& joint : loop.scored_joints()) {
+    hud_actuators_.push_back(actuators.Get(joint).actuator_id);
+    hud_qpos_.push_back(actuators.Get(joint).qpos_address);
+  }
+  if (!config_.frames_dir.empty()) {
+    std::error_code error;
+    std::filesystem::create_directories(config_.frames_dir, error);
+    TB_THROW_UNLESS(!error, "RunCapture: cannot create the frames folder '", config_.frames_dir.string(),
+                    "': ", error.message());
+  }
+  video_.reset();  // a run that ended in an error leaves its unfinished file to be removed here
+  if (!config_.video.empty()) {
+    video_.emplace(config_.video, sim::VideoConfig{.width = config_.render.width,
+                                                   .height = config_.render.height,
+                                                   .fps = config_.fps});
+  }
+}
+
+void RunCapture::ComposeHud(const ClosedLoop& loop, const sim::Data& data, std::int64_t end_ns) {
+  std::size_t l = 0, v = 0;
+  Append(labels_, l, "sim time\n");
+  Append(values_, v, "%.2f s\n", static_cast<double>(end_ns) * 1e-9);
+  const std::vector<std::string>& joints = loop.scored_joints();
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const double error = data.ctrl(hud_actuators_[j]) - data.qpos(hud_qpos_[j]);
+    Append(labels_, l, "%s\n", joints[j].c_str());
+    Append(values_, v, "%+.2f deg\n", error * kDegPerRad);
+  }
+  const ClosedLoopStats& stats = loop.stats();
+  const std::array<std::int64_t, 4> events = {
+      loop.device_link_counters().dropped,
+      stats.clamped_targets,
+      stats.device_statuses[static_cast<int>(devices::ReadStatus::kPartial)] + stats.non_finite_targets,
+      stats.ik_not_converged};
+  constexpr std::array<const char*, 4> kEventNames = {"dropped samples", "clamped targets", "invalid samples",
+                                                      "IK not converged"};
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    Append(labels_, l, "%s\n", kEventNames[e]);
+    Append(values_, v, "%lld%s\n", static_cast<long long>(events[e]), events[e] > last_events_[e] ? " !" : "");
+  }
+  last_events_ = events;
+  // mjr_overlay draws the lines as given; drop the last line break so no empty line is drawn.
+  if (l > 0 && labels_[l - 1] == '\n') labels_[l - 1] = '\0';
+  if (v > 0 && values_[v - 1] == '\n') values_[v - 1] = '\0';
+}
+
+void RunCapture::OnTick(const ClosedLoop& loop, sim::Data& data, std::int64_t end_ns) {
+  // Frame k is due at k / fps s: k * 1e9 <= end_ns * fps in integers, exact for any run length teleopbench allows.
+  while (next_frame_ * 1'000'000'000 <= end_ns * config_.fps) {
+    if (config_.hud) ComposeHud(loop, data, end_ns);
+    renderer_.Render(data, rgb_, config_.hud ? labels_.data() : nullptr, config_.hud ? values_.data() : nullptr);
+    if (video_) video_->Push(rgb_);
+    if (!config_.frames_dir.empty()) {
+      // PNG frames are the slow, debugging path: writing them allocates (file names), the video does not.
+      char name[32];
+      std::snprintf(name, sizeof(name), "frame_%06lld.png", static_cast<long long>(next_frame_));
+      sim::WritePng(config_.frames_dir / name, renderer_.width(), renderer_.height(), rgb_, "RunCapture");
+    }
+    ++next_frame_;
+  }
+}
+
+void RunCapture::OnRunEnd(const ClosedLoop& /*loop*/) {
+  if (video_) video_->Finish();
+}
+
+}  // namespace tb::loop

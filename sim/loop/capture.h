@@ -1,0 +1,71 @@
+#pragma once
+
+// Video and frames of a closed-loop run: a TickObserver that renders the follower offscreen (sim/render) at a fixed
+// rate of sim time and encodes the frames to MP4 and/or writes them as PNG, with a HUD of the run's state.
+//
+//   loop::RunCapture capture(model, {.video = "out/video.mp4", .fps = 30});
+//   closed_loop.SetObserver(&capture);
+//   closed_loop.Run();                   // frames at 0, 1/30, 2/30 ... s of sim time; the MP4 is complete after
+//
+// Pacing: frame k shows the state at the end of the first tick that reaches k / fps s of sim time, so frames never
+// drift from sim time whatever the control rate or physics step; a run of T s of ticks has floor(T * fps) + 1
+// frames. The HUD shows sim time, each scored joint's tracking error (target - follower) and the events so far
+// (dropped samples, clamped targets, invalid samples, IK misses), each marked '!' in the frames where it grew.
+// The ghost leader is in the picture when the loop poses it (ClosedLoopConfig::pose_ghost).
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "sim/loop/closed_loop.h"
+#include "sim/mujoco/model.h"
+#include "sim/render/renderer.h"
+#include "sim/render/video_writer.h"
+
+namespace tb::loop {
+
+struct CaptureConfig {
+  std::filesystem::path video;       ///< the MP4 to write; empty: none
+  std::filesystem::path frames_dir;  ///< PNG frames frame_000000.png ... go here; empty: none
+  sim::RenderConfig render;          ///< size, camera, quality, GL backend
+  int fps = 30;
+  bool hud = true;
+};
+
+class RunCapture final : public TickObserver {
+ public:
+  /// Creates the renderer (and so the GL context, current on this thread: run the loop here).
+  /// @throws std::exception naming what is wrong: nothing to capture, an fps outside [1, 240], an odd video size, a
+  ///         camera or GL backend (see OffscreenRenderer).
+  RunCapture(const sim::Model& model, CaptureConfig config);
+  ~RunCapture() override;
+
+  void OnRunStart(const ClosedLoop& loop) override;
+  void OnTick(const ClosedLoop& loop, sim::Data& data, std::int64_t end_ns) override;
+  void OnRunEnd(const ClosedLoop& loop) override;
+
+  /// Frames captured in the last run.
+  std::int64_t frames() const { return next_frame_; }
+  const CaptureConfig& config() const { return config_; }
+
+ private:
+  void ComposeHud(const ClosedLoop& loop, const sim::Data& data, std::int64_t end_ns);
+
+  CaptureConfig config_;
+  sim::OffscreenRenderer renderer_;
+  const sim::Model* model_;
+  std::optional<sim::VideoWriter> video_;
+  std::vector<std::uint8_t> rgb_;
+  std::int64_t next_frame_ = 0;
+  // HUD: each scored joint's actuator and position (resolved in OnRunStart), the text buffers, the last counts.
+  std::vector<sim::ActuatorId> hud_actuators_;
+  std::vector<sim::QposAddress> hud_qpos_;
+  std::array<char, 4096> labels_{};
+  std::array<char, 4096> values_{};
+  std::array<std::int64_t, 4> last_events_{};
+};
+
+}  // namespace tb::loop
