@@ -2,8 +2,8 @@ find_package(benchmark REQUIRED)
 
 # teleopbench_bench: Google Benchmark figures quoted in the README (never timed tests).
 find_package(mujoco REQUIRED CONFIG)  # kinematics_bench.cc times mj_kinematics beside our FK
-add_executable(teleopbench_bench retarget_bench.cc kinematics_bench.cc feetech_bench.cc loop_bench.cc)
-target_link_libraries(teleopbench_bench PRIVATE tb::pipeline tb::kinematics tb::feetech tb::loop mujoco::mujoco
+add_executable(teleopbench_bench retarget_bench.cc kinematics_bench.cc feetech_bench.cc loop_bench.cc render_bench.cc)
+target_link_libraries(teleopbench_bench PRIVATE tb::pipeline tb::kinematics tb::feetech tb::loop tb::render mujoco::mujoco
                                                 benchmark::benchmark
                                                 tb_allocation_counter tb_warnings)
 target_compile_definitions(teleopbench_bench PRIVATE TB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
