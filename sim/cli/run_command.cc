@@ -1,7 +1,10 @@
 #include "sim/cli/run_command.h"
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -74,6 +77,37 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
   stream.profile.center = loop::SyntheticLeaderCenter(model, stream.profile);
   return MakeLeaderDevice(spec, stream);
 }
+
+// On a terminal, one line on stderr that updates as the run goes (sim time, frames captured); nothing when stdout is
+// not a terminal (CI logs, pipes). Forwards every call to the capture, if any.
+class ProgressLine final : public loop::TickObserver {
+ public:
+  ProgressLine(loop::TickObserver* inner, const loop::RunCapture* capture, double duration_s)
+      : inner_(inner), capture_(capture), duration_s_(duration_s) {}
+  void OnRunStart(const loop::ClosedLoop& loop) override {
+    if (inner_ != nullptr) inner_->OnRunStart(loop);
+  }
+  void OnTick(const loop::ClosedLoop& loop, sim::Data& data, std::int64_t end_ns) override {
+    if (inner_ != nullptr) inner_->OnTick(loop, data, end_ns);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    std::fprintf(stderr, "\rteleopbench run: %6.2f / %.2f s of sim time", static_cast<double>(end_ns) * 1e-9,
+                 duration_s_);
+    if (capture_ != nullptr) std::fprintf(stderr, ", %lld frames", static_cast<long long>(capture_->frames()));
+    std::fflush(stderr);
+  }
+  void OnRunEnd(const loop::ClosedLoop& loop) override {
+    std::fputs("\r\033[K", stderr);  // clear the line for the summary
+    if (inner_ != nullptr) inner_->OnRunEnd(loop);
+  }
+
+ private:
+  loop::TickObserver* inner_;
+  const loop::RunCapture* capture_;
+  double duration_s_;
+  std::chrono::steady_clock::time_point last_{};
+};
 
 // The capture's settings from the flags (the files are placed in the run's output folder later).
 loop::CaptureConfig MakeCaptureConfig(const RunOptions& options) {
@@ -260,6 +294,11 @@ void RunClosedLoop(RunOptions options) {
     if (options.frames) capture_config->frames_dir = out.temporary();
     capture.emplace(model, *capture_config);
     closed_loop.SetObserver(&*capture);
+  }
+  std::optional<ProgressLine> progress;
+  if (::isatty(STDOUT_FILENO) != 0 && ::isatty(STDERR_FILENO) != 0) {
+    progress.emplace(capture ? &*capture : nullptr, capture ? &*capture : nullptr, options.loop.duration_s);
+    closed_loop.SetObserver(&*progress);
   }
   closed_loop.Run();
   const scoring::RunScores scores = closed_loop.ComputeScores();
