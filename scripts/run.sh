@@ -36,12 +36,14 @@ teleopbench=$repo/build/sim/teleopbench
 default_job=0
 if [ $# -eq 0 ]; then
   # The default job: the closed loop. A real, hand-made SO-101 leader recording drives the MuJoCo follower through
-  # the joint-mirror pipeline; the run is scored into out/so101_bipu_startled/{report.json,timeseries.csv}.
+  # the joint-mirror pipeline; the run is scored into out/so101_bipu_startled/{report.json,timeseries.csv} and
+  # filmed offscreen (OSMesa) with the ghost leader and the HUD into video.mp4 beside them.
   default_job=1
   out=""
   set -- run \
     --stream recordings/so101_bipu_startled.csv \
     --duration 10 \
+    --video \
     --out out/so101_bipu_startled
 else
   cd "$caller_dir"
@@ -70,6 +72,7 @@ if [ "$default_job" -eq 1 ]; then
   banner "result"
   echo "report: $(realpath out/so101_bipu_startled/report.json)"
   echo "series: $(realpath out/so101_bipu_startled/timeseries.csv) ($(($(wc -l <out/so101_bipu_startled/timeseries.csv) - 1)) ticks)"
+  echo "video:  $(realpath out/so101_bipu_startled/video.mp4) ($(stat -c %s out/so101_bipu_startled/video.mp4) bytes)"
 elif [ -n "$out" ]; then
   banner "result"
   echo "actions written to: $(realpath "$out") ($(wc -l <"$out") lines)"
