@@ -230,6 +230,7 @@ void ClosedLoop::SizeRunBuffers() {
   recorder_ = std::make_unique<scoring::Recorder>(std::move(recorder));
   ik_position_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
   ik_orientation_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
+  tick_events_.assign(static_cast<std::size_t>(ticks), 0);
   chain_unscored_.assign(static_cast<std::size_t>(ticks) * chain_unscored_qpos_.size(), 0.0);
   if (task_action_) task_target_.assign(static_cast<std::size_t>(ticks), {});
 
@@ -392,6 +393,10 @@ void ClosedLoop::PlaceAtFirstCommand(std::span<const double> action) {
 
 void ClosedLoop::Tick(std::int64_t t_ns) {
   ++stats_.ticks;
+  const std::int64_t dropped_before = device_link_->counters().dropped;
+  const std::int64_t clamped_before = stats_.clamped_targets;
+  const std::int64_t non_finite_before = stats_.non_finite_targets;
+  const std::int64_t ik_misses_before = stats_.ik_not_converged;
   // 1. The device. Its frame is matched to the leader joints by name (a handful of joints: a scan is cheapest).
   const devices::ReadStatus status = device_.Read(t_ns, device_frame_);
   ++stats_.device_statuses[static_cast<int>(status)];
@@ -474,6 +479,14 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
   }
   if (touched_world) ++stats_.world_contact_ticks;
 
+  std::uint8_t events = 0;
+  if (device_link_->counters().dropped > dropped_before) events |= kEventDroppedSample;
+  if (stats_.clamped_targets > clamped_before) events |= kEventClampedTarget;
+  if (status == devices::ReadStatus::kPartial || stats_.non_finite_targets > non_finite_before) {
+    events |= kEventInvalidSample;
+  }
+  if (stats_.ik_not_converged > ik_misses_before) events |= kEventIkNotConverged;
+  tick_events_[tick_count_] = events;
   RecordTick(t_ns);
 }
 

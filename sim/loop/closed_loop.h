@@ -120,6 +120,14 @@ struct ClosedLoopStats {
   double wall_time_s = 0.0;              ///< not deterministic: for speed reports only
 };
 
+/// What happened in one tick, as bits (timeseries.csv's `events` column, the plots' marks).
+enum TickEvent : std::uint8_t {
+  kEventDroppedSample = 1,   ///< the device -> graph link lost a sample
+  kEventClampedTarget = 2,   ///< an action entry was clamped to its actuator's range
+  kEventInvalidSample = 4,   ///< the device read some joints invalid, or an action entry was not finite
+  kEventIkNotConverged = 8,  ///< task mode: the IK did not converge
+};
+
 class ClosedLoop;
 
 /// Watches a run tick by tick, e.g. to capture video: called on the loop's thread, OnTick at the end of every tick
@@ -169,6 +177,11 @@ class ClosedLoop {
   std::span<const double> ik_orientation_residual_rad() const {
     return {ik_orientation_residual_.data(), tick_count_};
   }
+  /// Per tick of the last run: the TickEvent bits of what happened in it.
+  std::span<const std::uint8_t> tick_events() const { return {tick_events_.data(), tick_count_}; }
+  /// Per scored joint: its joint range (rad or m; +-inf when the joint is not limited).
+  const std::vector<double>& scored_lower() const { return lower_; }
+  const std::vector<double>& scored_upper() const { return upper_; }
   /// The scored joints, in recorder order.
   const std::vector<std::string>& scored_joints() const { return scored_joints_; }
   /// The follower joints of the end-effector chain, in the order of the chain series below.
@@ -255,6 +268,7 @@ class ClosedLoop {
   std::int64_t first_task_target_tick_ = -1;  // task mode: the tick of the first command; -1: none yet
   std::vector<double> ik_position_residual_;     // per tick, sized for the whole run
   std::vector<double> ik_orientation_residual_;
+  std::vector<std::uint8_t> tick_events_;
   std::size_t tick_count_ = 0;
   std::int64_t period_ns_ = 0;
 };

@@ -153,7 +153,7 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
   if (!unclamped.empty()) out << ",ee_unclamped_position_error_mm";
   const bool task = loop.config().action_mode == ActionMode::kTask;
   if (task) out << ",ik_residual_mm,ik_residual_deg";
-  out << "\n";
+  out << ",events\n";
   const auto command = recorder.command();
   const auto follower = recorder.follower();
   const auto leader = recorder.leader();
@@ -179,7 +179,7 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
       out << ',' << loop.ik_position_residual_m()[k] * 1e3 << ','
           << loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
     }
-    out << '\n';
+    out << ',' << static_cast<int>(loop.tick_events()[k]) << '\n';
   }
   return out.str();
 }

@@ -67,9 +67,14 @@ grep -qF '"score_from_s": 0.5' "$work/zero/report.json" || fail "report.json doe
 "$bin" run --duration 2 --action task --out "$work/task" >/dev/null 2>"$work/task.err" ||
   fail "--action task exited with $?: $(cat "$work/task.err")"
 # Task mode reports the IK residual of every tick.
-[[ $(head -n 1 "$work/task/timeseries.csv") == *,ik_residual_mm,ik_residual_deg ]] ||
+[[ $(head -n 1 "$work/task/timeseries.csv") == *,ik_residual_mm,ik_residual_deg,events ]] ||
   fail "task-mode timeseries.csv lacks the IK residual columns: $(head -n 1 "$work/task/timeseries.csv")"
 check_outputs "$work/task" 201
+
+# The events column marks the ticks with faults: a device dropout run has dropped-sample ticks (bit 1).
+"$bin" run --duration 2 --device-dropout 0.2 --out "$work/events" >/dev/null 2>&1 || fail "--device-dropout failed"
+awk -F, 'NR > 1 && $NF % 2 == 1 { n++ } END { exit !(n > 0) }' "$work/events/timeseries.csv" ||
+  fail "no tick is marked with a dropped sample"
 
 # A recorded leader trace.
 "$bin" run --duration 2 --stream recordings/so101_bipu_startled.csv --out "$work/trace" >/dev/null \
