@@ -44,6 +44,7 @@ if [ $# -eq 0 ]; then
     --stream recordings/so101_bipu_startled.csv \
     --duration 10 \
     --video \
+    --plots \
     --out out/so101_bipu_startled
 else
   cd "$caller_dir"

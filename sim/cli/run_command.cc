@@ -19,6 +19,7 @@
 #include "sim/cli/stream_spec.h"
 #include "sim/cli/usage.h"
 #include "sim/loop/capture.h"
+#include "sim/loop/run_plots.h"
 #include "sim/loop/run_report.h"
 #include "sim/mujoco/ghost.h"
 #include "sim/mujoco/model.h"
@@ -224,6 +225,8 @@ void AddRunCommand(CLI::App& app) {
   command->add_option("--out", options->out,
                       "Output folder for report.json, timeseries.csv (and video.mp4, frames), replaced as a whole")
       ->capture_default_str();
+  command->add_flag("--plots", options->plots,
+                    "Plot the run into DIR/plot_{joints,errors,ee,summary}.png (gnuplot, Debian's gnuplot-nox)");
   command->add_flag("--video", options->video, "Capture the run to DIR/video.mp4 (H.264), the ghost leader and a HUD in it");
   command->add_flag("--frames", options->frames, "Capture the run as PNG frames DIR/frame_NNNNNN.png");
   command->add_option("--camera", options->camera, "Capture camera: a camera of the scene, free, track or track:BODY")
@@ -308,10 +311,12 @@ void RunClosedLoop(RunOptions options) {
                          {"stream", options.stream},
                          {"pipeline", options.pipeline}},
                         closed_loop, scores);
+  if (options.plots) loop::WriteRunPlots(out.temporary(), closed_loop, scores);
   out.Commit();
   std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
   const loop::ClosedLoopStats& stats = closed_loop.stats();
   std::string captured;
+  if (options.plots) captured += ", plot_*.png";
   if (options.video) captured += ", video.mp4";
   if (options.frames) captured += ", frame_*.png";
   if (capture) captured += " (" + std::to_string(capture->frames()) + " frames)";

@@ -27,6 +27,7 @@ struct RunOptions {
   std::string out = "out/run";
   bool strict = false;  ///< a recording cut short is an error, not a warning
   // Capture (sim/loop/capture.h): into the --out folder, beside report.json.
+  bool plots = false;            ///< DIR/plot_*.png (gnuplot)
   bool video = false;            ///< DIR/video.mp4
   bool frames = false;           ///< DIR/frame_NNNNNN.png
   std::string camera = "front";  ///< a camera of the scene, free, track or track:BODY

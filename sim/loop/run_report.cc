@@ -10,6 +10,7 @@
 
 #include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
+#include "sim/loop/run_plots.h"
 #include "sim/mujoco/model.h"
 
 namespace tb::loop {
@@ -228,6 +229,7 @@ void WriteRunOutputs(const std::filesystem::path& directory, const RunDescriptio
 
 bool IsRunOutputName(std::string_view name) {
   if (std::find(kRunOutputFiles.begin(), kRunOutputFiles.end(), name) != kRunOutputFiles.end()) return true;
+  if (std::find(kRunPlotFiles.begin(), kRunPlotFiles.end(), name) != kRunPlotFiles.end()) return true;
   // frame_NNNNNN.png
   constexpr std::string_view kPrefix = "frame_", kSuffix = ".png";
   if (!name.starts_with(kPrefix) || !name.ends_with(kSuffix) || name.size() <= kPrefix.size() + kSuffix.size()) {

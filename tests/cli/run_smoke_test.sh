@@ -71,6 +71,14 @@ grep -qF '"score_from_s": 0.5' "$work/zero/report.json" || fail "report.json doe
   fail "task-mode timeseries.csv lacks the IK residual columns: $(head -n 1 "$work/task/timeseries.csv")"
 check_outputs "$work/task" 201
 
+# Plots: four PNGs beside report.json, drawn by gnuplot from the run's timeseries.csv.
+"$bin" run --duration 1 --plots --out "$work/plots" >/dev/null 2>"$work/plots.err" ||
+  fail "--plots exited with $?: $(cat "$work/plots.err")"
+for plot in joints errors ee summary; do
+  [[ $(head -c 8 "$work/plots/plot_$plot.png" | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] ||
+    fail "--plots: plot_$plot.png is not a PNG: $(ls -A "$work/plots")"
+done
+
 # The events column marks the ticks with faults: a device dropout run has dropped-sample ticks (bit 1).
 "$bin" run --duration 2 --device-dropout 0.2 --out "$work/events" >/dev/null 2>&1 || fail "--device-dropout failed"
 awk -F, 'NR > 1 && $NF % 2 == 1 { n++ } END { exit !(n > 0) }' "$work/events/timeseries.csv" ||

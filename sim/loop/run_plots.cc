@@ -1,0 +1,188 @@
+#include "sim/loop/run_plots.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "retarget/core/error.h"
+
+extern char** environ;
+
+namespace tb::loop {
+namespace {
+
+constexpr int kPanelHeightPx = 220;
+constexpr int kPlotWidthPx = 1000;
+
+// A gnuplot single-quoted string: a quote inside is doubled.
+std::string Quote(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) {
+    out += c;
+    if (c == '\'') out += '\'';
+  }
+  return out + "'";
+}
+
+// The common set-up of one PNG: size, output, the CSV with its header naming the columns.
+void BeginPng(std::ostringstream& script, const std::filesystem::path& file, int height) {
+  script << "set terminal pngcairo size " << kPlotWidthPx << "," << height << " font ',9' noenhanced\n"
+         << "set output " << Quote(file.string()) << "\n"
+         << "set datafile separator ','\nset datafile columnheaders\nset grid\nset key outside right\n";
+}
+
+std::string JointsPlot(const std::filesystem::path& dir, const ClosedLoop& loop, const std::string& csv) {
+  const std::vector<std::string>& joints = loop.scored_joints();
+  const bool has_leader = loop.recorder().config().record_leader;
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[0], kPanelHeightPx * static_cast<int>(joints.size()) + 40);
+  s << "set multiplot layout " << joints.size() << ",1 title 'leader, command and follower (deg; dashed: the joint "
+       "range)'\nset ylabel 'deg'\n";
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const std::string& joint = joints[j];
+    s << "set title " << Quote(joint) << "\n";
+    if (j + 1 == joints.size()) s << "set xlabel 's'\n";
+    s << "plot ";
+    if (has_leader) s << csv << " using 't_s':(column('leader_" << joint << "')*180/pi) with lines title 'leader', ";
+    s << csv << " using 't_s':(column('command_" << joint << "')*180/pi) with lines title 'command', " << csv
+      << " using 't_s':(column('follower_" << joint << "')*180/pi) with lines title 'follower'";
+    for (const double limit : {loop.scored_lower()[j], loop.scored_upper()[j]}) {
+      if (std::isfinite(limit)) s << ", " << limit * 180.0 / M_PI << " with lines dt 2 lc 'gray' notitle";
+    }
+    s << "\n";
+  }
+  s << "unset multiplot\nunset xlabel\n";
+  return s.str();
+}
+
+std::string ErrorsPlot(const std::filesystem::path& dir, const ClosedLoop& loop, const std::string& csv) {
+  const std::vector<std::string>& joints = loop.scored_joints();
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[1], kPanelHeightPx * static_cast<int>(joints.size()) + 40);
+  s << "set multiplot layout " << joints.size() << ",1 title 'command - follower (deg); marks: ticks with events'\n"
+    << "set ylabel 'deg'\nset y2range [0:1]\nunset y2tics\n";
+  // One row of marks per event kind near the bottom of each panel (timeseries.csv's `events` bits).
+  constexpr std::array<std::pair<int, const char*>, 4> kEvents = {
+      {{kEventDroppedSample, "dropped sample"}, {kEventClampedTarget, "clamped target"},
+       {kEventInvalidSample, "invalid sample"}, {kEventIkNotConverged, "IK not converged"}}};
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const std::string& joint = joints[j];
+    s << "set title " << Quote(joint) << "\n";
+    if (j + 1 == joints.size()) s << "set xlabel 's'\n";
+    s << "plot " << csv << " using 't_s':((column('command_" << joint << "')-column('follower_" << joint
+      << "'))*180/pi) with lines title 'error'";
+    for (std::size_t e = 0; e < kEvents.size(); ++e) {
+      s << ", " << csv << " using 't_s':((int(column('events')) & " << kEvents[e].first << ") ? "
+        << 0.04 + 0.05 * static_cast<double>(e) << " : NaN) axes x1y2 with points pt 7 ps 0.4 title "
+        << Quote(kEvents[e].second);
+    }
+    s << "\n";
+  }
+  s << "unset multiplot\nunset xlabel\nset y2tics\n";
+  return s.str();
+}
+
+std::string EePlot(const std::filesystem::path& dir, const ClosedLoop& loop, const std::string& csv) {
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[2], 2 * kPanelHeightPx + 40);
+  s << "set multiplot layout 2,1 title 'end effector: target vs achieved'\nset title 'position error'\n"
+    << "set ylabel 'mm'\nplot " << csv << " using 't_s':'ee_position_error_mm' with lines title 'vs target'";
+  if (!loop.recorder().ee_unclamped_target().empty()) {
+    s << ", " << csv << " using 't_s':'ee_unclamped_position_error_mm' with lines title 'vs unclamped target'";
+  }
+  s << "\nset title 'orientation error'\nset ylabel 'deg'\nset xlabel 's'\nplot " << csv
+    << " using 't_s':'ee_orientation_error_deg' with lines title 'vs target'\nunset multiplot\nunset xlabel\n";
+  return s.str();
+}
+
+std::string SummaryPlot(const std::filesystem::path& dir, const scoring::RunScores& scores) {
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[3], 2 * kPanelHeightPx);
+  s << "$summary << EOD\njoint command_rmse command_p95 leader_rmse leader_p95\n";
+  constexpr double kDeg = 180.0 / M_PI;
+  for (const scoring::JointScores& joint : scores.joints) {
+    const scoring::ErrorStats& command = joint.command_vs_follower.error;
+    s << joint.name << " " << command.rmse * kDeg << " " << command.p95_abs * kDeg;
+    if (joint.leader_vs_follower) {
+      s << " " << joint.leader_vs_follower->error.rmse * kDeg << " " << joint.leader_vs_follower->error.p95_abs * kDeg;
+    } else {
+      s << " NaN NaN";
+    }
+    s << "\n";
+  }
+  s << "EOD\nset datafile separator whitespace\nset title 'tracking error per joint (deg)'\nset ylabel 'deg'\n"
+    << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
+    << "set yrange [0:*]\nplot $summary using 2:xtic(1) title 'command RMSE', '' using 3 title 'command p95', "
+    << "'' using 4 title 'leader RMSE', '' using 5 title 'leader p95'\n";
+  return s.str();
+}
+
+// Runs gnuplot with `script` on its stdin; returns its stderr and exit status.
+std::pair<int, std::string> RunGnuplot(const std::string& script) {
+  int input[2], errors[2];
+  TB_THROW_UNLESS(::pipe2(input, O_CLOEXEC) == 0 && ::pipe2(errors, O_CLOEXEC) == 0,
+                  "WriteRunPlots(): cannot make a pipe: ", std::strerror(errno));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, input[0], STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, errors[1], STDERR_FILENO);
+  char program[] = "gnuplot";
+  char* argv[] = {program, nullptr};
+  pid_t pid = 0;
+  const int spawned = ::posix_spawnp(&pid, program, &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(input[0]);
+  ::close(errors[1]);
+  if (spawned != 0) {
+    ::close(input[1]);
+    ::close(errors[0]);
+    TB_THROW("WriteRunPlots(): cannot run gnuplot: ", std::strerror(spawned), " (install gnuplot-nox)");
+  }
+  // The script is small (a few KB): gnuplot reads all of it before it writes much to stderr.
+  const char* data = script.data();
+  std::size_t left = script.size();
+  while (left > 0) {
+    const ssize_t written = ::write(input[1], data, left);
+    if (written <= 0) break;  // gnuplot died: its status and stderr say why
+    data += written;
+    left -= static_cast<std::size_t>(written);
+  }
+  ::close(input[1]);
+  std::string stderr_text;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(errors[0], buffer, sizeof(buffer))) > 0;) stderr_text.append(buffer, static_cast<std::size_t>(n));
+  ::close(errors[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  // posix_spawnp reports a missing program as the child's exit status 127.
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), stderr_text};
+}
+
+}  // namespace
+
+void WriteRunPlots(const std::filesystem::path& directory, const ClosedLoop& loop, const scoring::RunScores& scores) {
+  const std::filesystem::path csv_path = directory / "timeseries.csv";
+  TB_THROW_UNLESS(std::filesystem::exists(csv_path), "WriteRunPlots(): '", csv_path.string(),
+                  "' does not exist; write the run's outputs first");
+  const std::string csv = Quote(csv_path.string());
+  const std::string script = JointsPlot(directory, loop, csv) + ErrorsPlot(directory, loop, csv) +
+                             EePlot(directory, loop, csv) + SummaryPlot(directory, scores);
+  const auto [status, errors] = RunGnuplot(script);
+  TB_THROW_UNLESS(status != 127, "WriteRunPlots(): gnuplot is not installed (apt-get install gnuplot-nox)");
+  // gnuplot reading a script from a pipe stops at its first error with status 1; warnings alone do not fail.
+  const std::string first_line = errors.substr(0, errors.find('\n'));
+  TB_THROW_UNLESS(status == 0, "WriteRunPlots(): gnuplot exited with ", status, ": ", first_line);
+  for (const std::string_view name : kRunPlotFiles) {
+    TB_THROW_UNLESS(std::filesystem::exists(directory / name), "WriteRunPlots(): gnuplot wrote no ", name);
+  }
+}
+
+}  // namespace tb::loop
