@@ -14,8 +14,8 @@ packages=(
   libosmesa6-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libstb-dev
   # video: H.264 (libx264 inside Debian's libavcodec) in MP4, encoded in-process
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
-  # run plots: gnuplot without X (its pngcairo terminal)
-  gnuplot-nox
+  # run plots: gnuplot without X (its pngcairo terminal); report.html is tested in a headless chromium
+  gnuplot-nox chromium
   # mujoco-testspeed, the outside reference for the closed-loop benchmark
   libmujoco-samples
   # recording and replay: MCAP chunk compression and the FlatBuffers joint-state schema

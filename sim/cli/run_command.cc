@@ -19,6 +19,7 @@
 #include "sim/cli/stream_spec.h"
 #include "sim/cli/usage.h"
 #include "sim/loop/capture.h"
+#include "sim/loop/run_html.h"
 #include "sim/loop/run_plots.h"
 #include "sim/loop/run_report.h"
 #include "sim/mujoco/ghost.h"
@@ -305,13 +306,13 @@ void RunClosedLoop(RunOptions options) {
   }
   closed_loop.Run();
   const scoring::RunScores scores = closed_loop.ComputeScores();
-  loop::WriteRunOutputs(out.temporary(),
-                        {{"scene", options.scene},
-                         {"preset", options.preset},
-                         {"stream", options.stream},
-                         {"pipeline", options.pipeline}},
-                        closed_loop, scores);
+  const loop::RunDescription description = {{"scene", options.scene},
+                                             {"preset", options.preset},
+                                             {"stream", options.stream},
+                                             {"pipeline", options.pipeline}};
+  loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores);
   if (options.plots) loop::WriteRunPlots(out.temporary(), closed_loop, scores);
+  loop::WriteRunHtml(out.temporary(), description, closed_loop, scores);  // last: it shows the files above
   out.Commit();
   std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
   const loop::ClosedLoopStats& stats = closed_loop.stats();
@@ -321,7 +322,7 @@ void RunClosedLoop(RunOptions options) {
   if (options.frames) captured += ", frame_*.png";
   if (capture) captured += " (" + std::to_string(capture->frames()) + " frames)";
   std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s: report.json, "
-                       "timeseries.csv%s\n",
+                       "timeseries.csv, report.html%s\n",
                static_cast<long long>(stats.ticks), stats.wall_time_s,
                stats.wall_time_s > 0 ? static_cast<double>(stats.ticks) / stats.wall_time_s : 0.0,
                options.out.c_str(), captured.c_str());

@@ -4,6 +4,7 @@ add_library(tb_loop
   capture.cc
   closed_loop.cc
   faults.cc
+  run_html.cc
   run_plots.cc
   run_report.cc
 )

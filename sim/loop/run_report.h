@@ -19,7 +19,8 @@ namespace tb::loop {
 using RunDescription = std::map<std::string, std::string>;
 
 /// The files a run writes into its output folder: these, and the frames frame_NNNNNN.png (RunCapture).
-inline constexpr std::array<std::string_view, 3> kRunOutputFiles = {"report.json", "timeseries.csv", "video.mp4"};
+inline constexpr std::array<std::string_view, 4> kRunOutputFiles = {"report.json", "timeseries.csv", "video.mp4",
+                                                                     "report.html"};
 
 /// Whether `name` is a file a run writes into its output folder.
 bool IsRunOutputName(std::string_view name);

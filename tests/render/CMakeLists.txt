@@ -4,3 +4,10 @@ tb_add_test(render_tests
   SOURCES render_test.cc video_test.cc
   LIBS tb::render tb::sim PkgConfig::TB_STB PkgConfig::TB_LIBAV
   LABELS render)
+
+# report.html in a headless chromium: no console messages, the video's duration, the plots; a screenshot is kept in
+# the build tree (tests/render/artefacts/report_html.png).
+add_test(NAME report_html
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_html_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/artefacts)
+set_tests_properties(report_html PROPERTIES LABELS render TIMEOUT 300)

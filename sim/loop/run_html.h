@@ -1,0 +1,23 @@
+#pragma once
+
+// report.html: one page per run that a browser opens offline from the run's folder (a CI artifact): the summary
+// table, the plots (embedded, so the page stands alone), the video (video.mp4 beside it, in a <video> element),
+// and report.json in full (configuration, stats, fault counts, scores).
+
+#include <filesystem>
+#include <string>
+
+#include "sim/loop/closed_loop.h"
+#include "sim/loop/run_report.h"
+#include "sim/scoring/recorder.h"
+
+namespace tb::loop {
+
+inline constexpr std::string_view kRunHtmlFile = "report.html";
+
+/// Writes DIR/report.html from the run and the files already in `directory` (report.json; the plots and video.mp4
+/// when there). @throws std::exception naming the file on I/O failure.
+void WriteRunHtml(const std::filesystem::path& directory, const RunDescription& description, const ClosedLoop& loop,
+                  const scoring::RunScores& scores);
+
+}  // namespace tb::loop
