@@ -60,6 +60,18 @@ constexpr int kOsmesaBufferSide = 1;
 
 }  // namespace
 
+// Under AddressSanitizer: Mesa keeps a few hundred bytes per process for its contexts and its JIT (llvmpipe), freed
+// only at exit by the OS. LeakSanitizer reads this hook from the binary; the suppressions name only Mesa's
+// libraries, so a leak of ours is still reported.
+#if defined(__SANITIZE_ADDRESS__)
+// Quietly: the suppression statistics would add lines to stderr, where every error is one line.
+extern "C" const char* __lsan_default_options() { return "print_suppressions=0"; }
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libOSMesa.so\nleak:libEGL_mesa.so\nleak:libgallium\nleak:swrast_dri.so\nleak:libLLVM\n"
+         "leak:libglapi.so\n";
+}
+#endif
+
 GlBackend ParseGlBackend(std::string_view name) {
   if (name == "osmesa") return GlBackend::kOsmesa;
   if (name == "egl") return GlBackend::kEgl;
