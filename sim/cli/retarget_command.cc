@@ -7,7 +7,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -26,8 +25,9 @@ namespace {
 
 constexpr std::string_view kStdinName = "<stdin>";
 
-// Reads lines from a file or stdin with POSIX getline: one buffer reused for every line, and a line is returned as
-// soon as it arrives, which the interactive mode needs.
+// Reads lines from a file or stdin, one reused buffer for every line. A line is returned as soon as its '\n'
+// arrives, which the interactive mode needs, and reading stops one byte past pipeline::kMaxFrameLineBytes, so a
+// hostile input without newlines costs bounded memory (POSIX getline would grow its buffer to the whole input).
 class LineSource {
  public:
   explicit LineSource(const std::string& path) : name_(path == "-" ? std::string(kStdinName) : path) {
@@ -40,7 +40,6 @@ class LineSource {
     }
   }
   ~LineSource() {
-    std::free(buffer_);
     if (owned_) std::fclose(file_);
   }
   LineSource(const LineSource&) = delete;
@@ -48,24 +47,32 @@ class LineSource {
 
   /// The next line without its '\n'; false at the end of the input.
   bool Next(std::string_view& line) {
-    const ssize_t length = ::getline(&buffer_, &capacity_, file_);
-    if (length < 0) {
-      if (std::ferror(file_)) TB_THROW("retarget: cannot read frames '", name_, "': ", std::strerror(errno));
-      return false;
+    buffer_.clear();
+    int c = 0;
+    while ((c = getc_unlocked(file_)) != EOF && c != '\n') {
+      if (buffer_.size() == pipeline::kMaxFrameLineBytes) {
+        TB_THROW(name_, ":", line_number_ + 1, ": the line is longer than ", pipeline::kMaxFrameLineBytes,
+                 " bytes, the most a frame line holds");
+      }
+      buffer_.push_back(static_cast<char>(c));
     }
-    line = std::string_view(buffer_, static_cast<std::size_t>(length));
-    if (!line.empty() && line.back() == '\n') line.remove_suffix(1);
+    if (std::ferror(file_)) TB_THROW("retarget: cannot read frames '", name_, "': ", std::strerror(errno));
+    if (c == EOF && buffer_.empty()) return false;
+    ++line_number_;
+    line = buffer_;
     return true;
   }
 
   const std::string& name() const { return name_; }
+  /// The number of the line Next() returned last, from 1.
+  std::size_t line_number() const { return line_number_; }
 
  private:
   std::string name_;
   std::FILE* file_ = nullptr;
   bool owned_ = false;
-  char* buffer_ = nullptr;  // owned by getline's malloc/realloc
-  std::size_t capacity_ = 0;
+  std::string buffer_;  // one line; its capacity is reused
+  std::size_t line_number_ = 0;
 };
 
 // Writes to stdout, or to a temporary file beside the output (tb::PendingFile) that Commit() renames into place.
@@ -149,12 +156,10 @@ void RunRetarget(const RetargetOptions& options) {
   pipeline::FrameWriter writer(graph);
   std::string text;  // one output line, its capacity reused
   std::string_view line;
-  std::size_t line_number = 0;
   std::size_t frames = 0;
   std::chrono::steady_clock::duration compute_time{0};
   while (input.Next(line)) {
-    ++line_number;
-    const retarget::ComputeContext context = reader.ReadLine(line, line_number);
+    const retarget::ComputeContext context = reader.ReadLine(line, input.line_number());
     const auto start = std::chrono::steady_clock::now();
     graph.Compute(context);
     compute_time += std::chrono::steady_clock::now() - start;

@@ -138,6 +138,9 @@ expect pipeline_dev_zero 1 "cannot read pipeline '/dev/zero': not a regular file
   "$bin" retarget --pipeline /dev/zero --frames "$frames"
 expect mcap_dev_zero 1 "cannot read MCAP file '/dev/zero': not a regular file" \
   "$bin" run --duration 1 --stream mcap:/dev/zero --out "$work/zero"
+# An endless line: without a bound on the line, the reader would grow its buffer until memory runs out.
+expect frames_endless_line 1 "<stdin>:1: the line is longer than 16777216 bytes" \
+  bash -c '"$0" retarget --pipeline "$1" --frames - </dev/zero' "$bin" "$pipeline"
 expect inspect_folder 1 "cannot read MCAP file '$work': it is a folder, not a file" "$bin" inspect "$work"
 printf ',' >"$work/comma.yaml"  # yaml-cpp 0.7's LoadAll never returns on it
 expect yaml_comma 1 "comma.yaml:1: expected one YAML document" "$bin" retarget --pipeline "$work/comma.yaml" \
