@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <string_view>
 
 #include "devices/replay/csv_trace.h"
@@ -34,12 +35,14 @@ constexpr double kMaxServoId = 253;        // 254 is the broadcast id
 constexpr double kMaxSeconds = 7 * 24 * 3600.0;
 constexpr double kMaxUnsignedSeed = 4'294'967'295.0;
 
+// Consumes one line of stdin without keeping it, so an endless line costs no memory.
+void SkipLine() { std::cin.ignore(std::numeric_limits<std::streamsize>::max(), '\n'); }
+
 // True once a line (Enter) can be read from stdin without blocking; consumes it.
 bool EnterPressed() {
   pollfd p{STDIN_FILENO, POLLIN, 0};
   if (::poll(&p, 1, 0) <= 0) return false;
-  std::string line;
-  std::getline(std::cin, line);
+  SkipLine();
   return true;
 }
 
@@ -56,10 +59,7 @@ void RunCalibrate(const CalibrateOptions& options) {
   feetech::CalibrationUser user;
   user.wait_until_ready = [&](std::string_view message) {
     std::cerr << message << (options.yes ? " (--yes: not waiting)" : "") << std::endl;
-    if (!options.yes) {
-      std::string line;
-      std::getline(std::cin, line);
-    }
+    if (!options.yes) SkipLine();
   };
   Clock::time_point sweep_start;
   user.begin_sweep = [&](std::string_view message) {
