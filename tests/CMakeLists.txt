@@ -42,7 +42,7 @@ tb_add_test(pipeline_tests
 
 # The command library teleopbench is built from (tb::cli).
 tb_add_test(cli_tests
-  SOURCES cli/stream_spec_test.cc
+  SOURCES cli/stream_spec_test.cc cli/usage_test.cc
   LIBS tb::cli
   LABELS cli)
 

@@ -78,15 +78,8 @@ void RunRender(const RenderOptions& options) {
                     "' has nq = ", model.nq(), ", got ", options.qpos.size(), " values");
     std::copy(options.qpos.begin(), options.qpos.end(), data.qpos().begin());
   }
-  for (const std::string& item : options.joints) {
-    const std::size_t eq = item.find('=');
-    double value = 0.0;
-    const bool parsed = eq != std::string::npos && eq > 0 &&
-                        std::from_chars(item.data() + eq + 1, item.data() + item.size(), value).ptr ==
-                            item.data() + item.size() &&
-                        std::isfinite(value);
-    TB_USAGE_UNLESS(parsed, "render: --joint '", item, "': expected JOINT=VALUE, e.g. shoulder_pan=0.5");
-    data.qpos(JointAddress(model, item.substr(0, eq))) = value;
+  for (const auto& [joint, value] : ParseJointValues(options.joints, "render: --joint", "shoulder_pan=0.5")) {
+    data.qpos(JointAddress(model, joint)) = value;
   }
   sim::Forward(model, data);
 

@@ -44,28 +44,6 @@ constexpr double kMaxWorkspaceScale = 100.0;
 constexpr double kMaxIkWeight = 1e6;
 constexpr double kMaxIkIterations = 10'000;
 
-// "joint=value" pairs of --*-offset.
-std::vector<std::pair<std::string, double>> ParseOffsets(const std::vector<std::string>& items, const char* flag) {
-  std::vector<std::pair<std::string, double>> offsets;
-  for (const std::string& item : items) {
-    const std::size_t eq = item.find('=');
-    TB_USAGE_UNLESS(eq != std::string::npos && eq > 0, "teleopbench run: ", flag, " '", item,
-                    "': expected JOINT=RADIANS, e.g. elbow_flex=0.1");
-    std::size_t used = 0;
-    double value = 0.0;
-    const std::string number = item.substr(eq + 1);
-    try {  // std::stod's exceptions become our one-line message; this is the CLI, the catch site
-      value = std::stod(number, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    TB_USAGE_UNLESS(used == number.size() && used > 0 && std::isfinite(value), "teleopbench run: ", flag, " '",
-                    item, "': '", number, "' is not a finite number");
-    offsets.emplace_back(item.substr(0, eq), value);
-  }
-  return offsets;
-}
-
 std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {
   const StreamSpec spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
   TB_USAGE_UNLESS(spec.kind != StreamKind::kSo101 && spec.kind != StreamKind::kEmulated, "teleopbench run: --stream '",
@@ -255,8 +233,8 @@ void RunClosedLoop(RunOptions options) {
   options.loop.task.gripper_input =
       options.gripper_input == "signed" ? sim::GripperInput::kSigned : sim::GripperInput::kClosedness;
   if (options.pipeline.empty()) options.pipeline = "scenes/pipelines/so101_follower_" + options.action + ".yaml";
-  options.loop.device_faults.offsets = ParseOffsets(options.device_offsets, "--device-offset");
-  options.loop.actuator_faults.offsets = ParseOffsets(options.actuator_offsets, "--actuator-offset");
+  options.loop.device_faults.offsets = ParseJointValues(options.device_offsets, "teleopbench run: --device-offset", "elbow_flex=0.1");
+  options.loop.actuator_faults.offsets = ParseJointValues(options.actuator_offsets, "teleopbench run: --actuator-offset", "elbow_flex=0.1");
   options.loop.actuator_faults.seed = options.loop.device_faults.seed + 1;  // independent streams, one seed
   if (!options.x_fl.empty()) {
     std::copy(options.x_fl.begin(), options.x_fl.end(), options.loop.task.X_FL.begin());

@@ -1,5 +1,6 @@
 #include "sim/cli/usage.h"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -78,6 +79,28 @@ void CheckOutputIsNotAnInput(std::string_view caller, const NamedPath& output, c
                     output.path, "' holds ", input.flag, " '", input.path,
                     "'; the outputs replace that folder as a whole, which would destroy the input");
   }
+}
+
+std::vector<std::pair<std::string, double>> ParseJointValues(const std::vector<std::string>& items,
+                                                             std::string_view flag_context, std::string_view example) {
+  std::vector<std::pair<std::string, double>> values;
+  values.reserve(items.size());
+  for (const std::string& item : items) {
+    const std::size_t eq = item.find('=');
+    TB_USAGE_UNLESS(eq != std::string::npos && eq > 0, flag_context, " '", item, "': expected JOINT=VALUE, e.g. ",
+                    example);
+    const std::string_view number = std::string_view(item).substr(eq + 1);
+    // from_chars takes no leading '+'; a user writing elbow_flex=+0.1 means 0.1.
+    const bool plus = number.size() > 1 && number[0] == '+' && number[1] != '-';
+    const std::string_view digits = plus ? number.substr(1) : number;
+    double value = 0.0;
+    const std::from_chars_result parsed = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+    TB_USAGE_UNLESS(!digits.empty() && parsed.ec == std::errc() && parsed.ptr == digits.data() + digits.size() &&
+                        std::isfinite(value),
+                    flag_context, " '", item, "': '", number, "' is not a finite number");
+    values.emplace_back(item.substr(0, eq), value);
+  }
+  return values;
 }
 
 }  // namespace tb::cli

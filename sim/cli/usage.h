@@ -36,6 +36,12 @@ auto ParseFlagValue(std::string_view flag_context, Parse&& parse) -> decltype(pa
   }
 }
 
+/// Parses "JOINT=VALUE" items (a repeatable flag such as run's --device-offset or render's --joint) into pairs in
+/// the given order. A missing '=', an empty joint or a value that is not one finite number is a UsageError that
+/// starts with `flag_context` and shows `example` ("elbow_flex=0.1").
+std::vector<std::pair<std::string, double>> ParseJointValues(const std::vector<std::string>& items,
+                                                             std::string_view flag_context, std::string_view example);
+
 /// Exit codes of teleopbench.
 inline constexpr int kExitError = 1;
 inline constexpr int kExitUsage = 2;

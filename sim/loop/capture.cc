@@ -6,7 +6,6 @@
 #include <string>
 
 #include "retarget/core/error.h"
-#include "sim/mujoco/actuators.h"
 #include "sim/render/png.h"
 
 namespace tb::loop {
@@ -26,7 +25,7 @@ void Append(std::array<char, N>& buffer, std::size_t& used, const char* format, 
 }  // namespace
 
 RunCapture::RunCapture(const sim::Model& model, CaptureConfig config)
-    : config_(std::move(config)), renderer_(model, config_.render), model_(&model), rgb_(renderer_.frame_bytes()) {
+    : config_(std::move(config)), renderer_(model, config_.render), rgb_(renderer_.frame_bytes()) {
   TB_THROW_UNLESS(!config_.video.empty() || !config_.frames_dir.empty(),
                   "RunCapture: nothing to capture: give a video file, a frames folder or both");
   TB_THROW_UNLESS(config_.fps >= 1 && config_.fps <= kMaxFps, "RunCapture: fps ", config_.fps, " is outside [1, ",
@@ -38,16 +37,9 @@ RunCapture::RunCapture(const sim::Model& model, CaptureConfig config)
 
 RunCapture::~RunCapture() = default;
 
-void RunCapture::OnRunStart(const ClosedLoop& loop) {
+void RunCapture::OnRunStart(const ClosedLoop& /*loop*/) {
   next_frame_ = 0;
   last_events_ = {};
-  const sim::ActuatorMap actuators(*model_);
-  hud_actuators_.clear();
-  hud_qpos_.clear();
-  for (const std::string& joint : loop.scored_joints()) {
-    hud_actuators_.push_back(actuators.Get(joint).actuator_id);
-    hud_qpos_.push_back(actuators.Get(joint).qpos_address);
-  }
   if (!config_.frames_dir.empty()) {
     std::error_code error;
     std::filesystem::create_directories(config_.frames_dir, error);
@@ -67,8 +59,10 @@ void RunCapture::ComposeHud(const ClosedLoop& loop, const sim::Data& data, std::
   Append(labels_, l, "sim time\n");
   Append(values_, v, "%.2f s\n", static_cast<double>(end_ns) * 1e-9);
   const std::vector<std::string>& joints = loop.scored_joints();
+  const std::span<const sim::ActuatorId> actuators = loop.scored_actuators();
+  const std::span<const sim::QposAddress> qpos = loop.scored_qpos();
   for (std::size_t j = 0; j < joints.size(); ++j) {
-    const double error = data.ctrl(hud_actuators_[j]) - data.qpos(hud_qpos_[j]);
+    const double error = data.ctrl(actuators[j]) - data.qpos(qpos[j]);
     Append(labels_, l, "%s\n", joints[j].c_str());
     Append(values_, v, "%+.2f deg\n", error * kDegPerRad);
   }

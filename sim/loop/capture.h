@@ -56,13 +56,10 @@ class RunCapture final : public TickObserver {
 
   CaptureConfig config_;
   sim::OffscreenRenderer renderer_;
-  const sim::Model* model_;
   std::optional<sim::VideoWriter> video_;
   std::vector<std::uint8_t> rgb_;
   std::int64_t next_frame_ = 0;
-  // HUD: each scored joint's actuator and position (resolved in OnRunStart), the text buffers, the last counts.
-  std::vector<sim::ActuatorId> hud_actuators_;
-  std::vector<sim::QposAddress> hud_qpos_;
+  // HUD: the text buffers and the event counts of the last frame (a count that grew is marked).
   std::array<char, 4096> labels_{};
   std::array<char, 4096> values_{};
   std::array<std::int64_t, 4> last_events_{};

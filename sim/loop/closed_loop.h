@@ -184,6 +184,9 @@ class ClosedLoop {
   const std::vector<double>& scored_upper() const { return upper_; }
   /// The scored joints, in recorder order.
   const std::vector<std::string>& scored_joints() const { return scored_joints_; }
+  /// Per scored joint (in scored_joints() order): its actuator and its qpos address in the follower's model.
+  std::span<const sim::ActuatorId> scored_actuators() const { return scored_actuator_; }
+  std::span<const sim::QposAddress> scored_qpos() const { return scored_qpos_; }
   /// The follower joints of the end-effector chain, in the order of the chain series below.
   const std::vector<std::string>& chain_joints() const;
   const std::vector<std::string>& action_labels() const { return action_labels_; }
