@@ -288,9 +288,10 @@ void RunClosedLoop(RunOptions options) {
                                              {"preset", options.preset},
                                              {"stream", options.stream},
                                              {"pipeline", options.pipeline}};
-  loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores);
+  const std::string report_json = loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores);
   if (options.plots) loop::WriteRunPlots(out.temporary(), closed_loop, scores);
-  loop::WriteRunHtml(out.temporary(), description, closed_loop, scores);  // last: it shows the files above
+  // Last: the page embeds the plots and links the video written above.
+  loop::WriteRunHtml(out.temporary(), description, closed_loop, scores, report_json);
   out.Commit();
   std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
   const loop::ClosedLoopStats& stats = closed_loop.stats();

@@ -56,7 +56,7 @@ video { max-width: 100%; background: #000; }
 }  // namespace
 
 void WriteRunHtml(const std::filesystem::path& directory, const RunDescription& description, const ClosedLoop& loop,
-                  const scoring::RunScores& scores) {
+                  const scoring::RunScores& scores, std::string_view report_json) {
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>teleopbench run</title>\n"
        << "<style>" << kStyle << "</style>\n</head>\n<body>\n<h1>teleopbench run</h1>\n<table class=\"run\">\n";
@@ -91,7 +91,7 @@ void WriteRunHtml(const std::filesystem::path& directory, const RunDescription& 
   }
 
   html << "<h2>report.json</h2>\n<pre id=\"report\">"
-       << Escape(ReadRegularFile(directory / kRunOutputFiles[0], kMaxConfigFileBytes, "WriteRunHtml()", "report"))
+       << Escape(report_json)
        << "</pre>\n</body>\n</html>\n";
   WriteFileAtomically(directory / kRunHtmlFile, html.str(), "WriteRunHtml()");
 }

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "sim/loop/closed_loop.h"
 #include "sim/loop/run_report.h"
@@ -15,9 +16,9 @@ namespace tb::loop {
 
 inline constexpr std::string_view kRunHtmlFile = "report.html";
 
-/// Writes DIR/report.html from the run and the files already in `directory` (report.json; the plots and video.mp4
-/// when there). @throws std::exception naming the file on I/O failure.
+/// Writes DIR/report.html from the run, its report.json text (WriteRunOutputs) and the files already in
+/// `directory` (the plots and video.mp4 when there). @throws std::exception naming the file on I/O failure.
 void WriteRunHtml(const std::filesystem::path& directory, const RunDescription& description, const ClosedLoop& loop,
-                  const scoring::RunScores& scores);
+                  const scoring::RunScores& scores, std::string_view report_json);
 
 }  // namespace tb::loop

@@ -198,9 +198,8 @@ std::string LagCell(const scoring::LagEstimate& lag) {
 
 }  // namespace
 
-void WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
-                     const ClosedLoop& loop, const scoring::RunScores& scores) {
-
+std::string WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
+                            const ClosedLoop& loop, const scoring::RunScores& scores) {
   const ClosedLoopConfig& config = loop.config();
   json report;
   report["versions"] = {{"teleopbench", TB_VERSION}, {"mujoco", sim::MujocoVersion()}};
@@ -223,8 +222,10 @@ void WriteRunOutputs(const std::filesystem::path& directory, const RunDescriptio
                            {"ticks_per_second", loop.stats().wall_time_s > 0
                                                     ? static_cast<double>(loop.stats().ticks) / loop.stats().wall_time_s
                                                     : 0.0}};
-  WriteFileAtomically(directory / kRunOutputFiles[0], report.dump(2) + "\n", "WriteRunOutputs()");
+  std::string report_text = report.dump(2) + "\n";
+  WriteFileAtomically(directory / kRunOutputFiles[0], report_text, "WriteRunOutputs()");
   WriteFileAtomically(directory / kRunOutputFiles[1], TimeseriesCsv(loop), "WriteRunOutputs()");
+  return report_text;
 }
 
 bool IsRunOutputName(std::string_view name) {

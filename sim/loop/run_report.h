@@ -32,9 +32,9 @@ bool IsRunOutputName(std::string_view name);
 /// messages. @throws std::exception naming the folder and the first foreign entry otherwise.
 void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_view flag);
 
-/// Writes report.json and timeseries.csv into `directory` (an existing folder: the run's pending output folder).
-/// @throws std::exception naming the file on I/O failure.
-void WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
+/// Writes report.json and timeseries.csv into `directory` (an existing folder: the run's pending output folder)
+/// and returns report.json's text (for report.html). @throws std::exception naming the file on I/O failure.
+std::string WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
                      const ClosedLoop& loop, const scoring::RunScores& scores);
 
 /// The summary table: per joint RMSE / MAE / max / p95 (mrad), lag (ms, with its correlation), and the aggregate,
