@@ -1,7 +1,7 @@
 #pragma once
 
-// Shared by the device tests: an emulated SO-101 bus on a pty in a fresh temporary directory, and a monotonic
-// clock for the loop's now_ns.
+// Shared by the device tests: an emulated SO-101 bus on a pty in a scratch folder, and a monotonic clock for the
+// loop's now_ns.
 
 #include <unistd.h>
 
@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "devices/feetech/emulated_bus.h"
+#include "tests/support/scratch_dir.h"
 
 namespace tb::feetech::testing {
 
@@ -23,26 +24,7 @@ inline std::int64_t MonotonicNs() {
       .count();
 }
 
-/// A unique directory under the test temp dir, removed with the object.
-class ScratchDir {
- public:
-  ScratchDir() {
-    static std::atomic<int> counter{0};
-    path_ = std::filesystem::path(::testing::TempDir()) /
-            ("tb_feetech_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
+using tb::testing::ScratchDir;
 
 /// Starts an emulator linked at <scratch>/so101 with `config` (its link_path is filled in).
 inline std::unique_ptr<EmulatedBus> StartEmulator(const ScratchDir& dir, EmulatedBusConfig config) {

@@ -2,8 +2,6 @@
 
 // Helpers shared by the MCAP tests: a scratch directory per test and whole-file read/write.
 
-#include <unistd.h>
-
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -13,13 +11,15 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/scratch_dir.h"
+
 namespace tb::testing {
 
+/// `name` in a folder of the running test's own, inside one scratch folder per process that is removed at exit.
 inline std::string ScratchPath(const std::string& name) {
+  static const ScratchDir root("mcap_tests");
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("tb_mcap_" + std::to_string(::getpid())) /
-                                    (std::string(info->test_suite_name()) + "." + info->name());
+  const std::filesystem::path dir = root / (std::string(info->test_suite_name()) + "." + info->name());
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }

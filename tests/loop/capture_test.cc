@@ -24,6 +24,7 @@ extern "C" {
 #include "sim/mujoco/ghost.h"
 #include "sim/mujoco/model.h"
 #include "tests/support/repo.h"
+#include "tests/support/scratch_dir.h"
 
 namespace tb::loop {
 namespace {
@@ -32,15 +33,6 @@ using tb::testing::Repo;
 
 class CaptureTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           ("tb_capture_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   // Runs the SO-101 joint pipeline on upstream's synthetic leader for `duration_s`, capturing with `capture`.
   std::int64_t Run(CaptureConfig capture, bool pose_ghost, double duration_s) {
     const sim::Model model = sim::Model::FromFile(Repo(tb::testing::kSo101Scene), {.gain_preset = "kp998_kv"});
@@ -76,7 +68,7 @@ class CaptureTest : public ::testing::Test {
     return static_cast<double>(differing) / static_cast<double>(a.size());
   }
 
-  std::filesystem::path dir_;
+  tb::testing::ScratchDir dir_;
 };
 
 CaptureConfig Small(int fps) {
@@ -109,7 +101,7 @@ TEST_F(CaptureTest, TheVideoHasTheFramesTheRunImplies) {
 
 TEST_F(CaptureTest, FramesArePacedOnSimTimeNotOnTicks) {
   CaptureConfig capture = Small(7);  // no whole number of 10 ms ticks per frame
-  capture.frames_dir = dir_;
+  capture.frames_dir = dir_.path();
   // 1 s: 101 ticks ending at 1.01 s; frames at k / 7 s for k = 0 .. 7.
   EXPECT_EQ(Run(capture, false, 1.0), 8);
   EXPECT_TRUE(std::filesystem::exists(dir_ / "frame_000007.png"));

@@ -7,7 +7,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +18,7 @@
 
 #include "retarget/core/error.h"
 #include "tests/retarget/parameter_test_util.h"
+#include "tests/support/scratch_dir.h"
 
 namespace tb::pipeline {
 namespace {
@@ -41,33 +41,6 @@ using ::testing::VariantWith;
 
 constexpr double kTol = 1e-12;
 
-// A fresh directory under the system temporary directory, removed with everything in it at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    const std::string test_name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    const auto stamp = std::chrono::system_clock::now().time_since_epoch().count();
-    for (int attempt = 0;; ++attempt) {
-      path_ = std::filesystem::temp_directory_path() /
-              ("teleopbench_parameter_state_test_" + test_name + "_" + std::to_string(stamp) + "_" +
-               std::to_string(attempt));
-      // create_directory is false when the directory already exists, so a collision just tries the next name.
-      if (std::filesystem::create_directory(path_)) break;
-    }
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
 std::string ReadText(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
@@ -87,7 +60,7 @@ class ParameterFileTest : public ::testing::Test {
  protected:
   ParameterFileTest() { AddStandardParameters(state_, tunables_); }
 
-  TempDir dir_;
+  tb::testing::ScratchDir dir_;
   ParameterState state_{"node"};
   Tunables tunables_;
 };

@@ -25,6 +25,7 @@
 #include "sim/mujoco/model.h"
 #include "sim/render/png.h"
 #include "tests/support/repo.h"
+#include "tests/support/scratch_dir.h"
 
 namespace tb::sim {
 namespace {
@@ -137,8 +138,7 @@ TEST(RenderTest, MatchesTheGoldenImage) {
 
 // Each backend in its own process (one GL library per process): the images are byte-identical on Mesa.
 TEST(RenderTest, OsmesaAndEglGiveTheSameImage) {
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("tb_render_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const tb::testing::ScratchDir dir;
   const auto render_in_child = [&](GlBackend backend) {
     const std::filesystem::path path = dir / (std::string(ToString(backend)) + ".rgb");
     const pid_t child = ::fork();
@@ -162,7 +162,6 @@ TEST(RenderTest, OsmesaAndEglGiveTheSameImage) {
   };
   const std::vector<std::uint8_t> osmesa = render_in_child(GlBackend::kOsmesa);
   const std::vector<std::uint8_t> egl = render_in_child(GlBackend::kEgl);
-  std::filesystem::remove_all(dir);
   ASSERT_EQ(osmesa.size(), 160u * 120u * 3u);
   EXPECT_EQ(osmesa, egl);
 }

@@ -21,6 +21,7 @@ extern "C" {
 
 #include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace tb::sim {
 namespace {
@@ -30,14 +31,6 @@ using ::testing::ThrowsMessage;
 
 class VideoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           ("tb_video_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   // A frame whose colour changes with k, so that the encoder has something to encode.
   static std::vector<std::uint8_t> Frame(int width, int height, int k) {
     std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width) * height * 3);
@@ -49,7 +42,7 @@ class VideoTest : public ::testing::Test {
     return rgb;
   }
 
-  std::filesystem::path dir_;
+  tb::testing::ScratchDir dir_;
 };
 
 // What libav reads back from a video file.
@@ -116,7 +109,7 @@ TEST_F(VideoTest, AnMp4DecodesWithTheFramesSizeAndRateWritten) {
   EXPECT_DOUBLE_EQ(decoded.fps, 30.0);
   EXPECT_EQ(decoded.frames, kFrames);
   EXPECT_NEAR(decoded.duration_s, kFrames / 30.0, 1.0 / 30.0);
-  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir_.path())) {
     EXPECT_FALSE(IsTemporaryName(entry.path().filename().string())) << entry.path();
   }
 }
@@ -127,7 +120,7 @@ TEST_F(VideoTest, WithoutFinishNothingIsLeftAndAKilledWriterLeavesNoFinalFile) {
     VideoWriter video(path, {.width = 64, .height = 48});
     for (int k = 0; k < 10; ++k) video.Push(Frame(64, 48, k));
   }  // an exception unwinding would do the same
-  EXPECT_TRUE(std::filesystem::is_empty(dir_));
+  EXPECT_TRUE(std::filesystem::is_empty(dir_.path()));
 
   // SIGKILL mid-video: no handler runs, so only the final name's absence can be promised (the next write to the
   // folder sweeps the temporary, see atomic_file.h).
@@ -150,7 +143,7 @@ TEST_F(VideoTest, ErrorsNameTheFileAndWhatIsWrong) {
               ThrowsMessage<tb::Error>(HasSubstr("fps 1000 is outside [1, 240]")));
   EXPECT_THAT([&] { VideoWriter(dir_ / "preset.mp4", {.preset = "warp"}); },
               ThrowsMessage<tb::Error>(HasSubstr("x264 has no preset 'warp'")));
-  EXPECT_TRUE(std::filesystem::is_empty(dir_)) << "a refused video left a file";
+  EXPECT_TRUE(std::filesystem::is_empty(dir_.path())) << "a refused video left a file";
 }
 
 }  // namespace

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/scratch_dir.h"
+
 namespace tb {
 namespace {
 
@@ -24,14 +26,6 @@ using ::testing::HasSubstr;
 
 class AtomicFileTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    dir_ = fs::temp_directory_path() / ("tb_atomic_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   static std::string Read(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::ostringstream text;
@@ -58,7 +52,7 @@ class AtomicFileTest : public ::testing::Test {
     return child;
   }
 
-  fs::path dir_;
+  tb::testing::ScratchDir dir_;
 };
 
 TEST_F(AtomicFileTest, WriteFileAtomicallyReplacesTheTargetAndLeavesNoTemporary) {
@@ -79,7 +73,7 @@ TEST_F(AtomicFileTest, AnUncommittedFileLeavesTheTargetAsItWas) {
     Write(file.temporary(), "half-written");
   }
   EXPECT_EQ(Read(target), "old");
-  EXPECT_THAT(Temporaries(dir_), ::testing::IsEmpty());
+  EXPECT_THAT(Temporaries(dir_.path()), ::testing::IsEmpty());
 }
 
 TEST_F(AtomicFileTest, CommitOntoAFolderFailsNamingItAndRemovesTheTemporary) {
@@ -93,7 +87,7 @@ TEST_F(AtomicFileTest, CommitOntoAFolderFailsNamingItAndRemovesTheTemporary) {
     EXPECT_THAT(error.what(), HasSubstr("retarget: --out: cannot rename"));
     EXPECT_THAT(error.what(), HasSubstr(target.string()));
   }
-  EXPECT_THAT(Temporaries(dir_), ::testing::IsEmpty());
+  EXPECT_THAT(Temporaries(dir_.path()), ::testing::IsEmpty());
 }
 
 TEST_F(AtomicFileTest, TemporaryNamesCarryTheProcessId) {
@@ -119,7 +113,7 @@ TEST_F(AtomicFileTest, SweepRemovesOnlyTheTemporariesOfProcessesThatAreGone) {
   Write(dir_ / (".c.jsonl.teleopbench-1-0.tmp"), "pid 1 is alive");
   Write(dir_ / (".d.jsonl." + dead + ".tmp"), "not our pattern");
 
-  EXPECT_EQ(SweepStaleTemporaries(dir_), 2);
+  EXPECT_EQ(SweepStaleTemporaries(dir_.path()), 2);
   EXPECT_FALSE(fs::exists(dir_ / (".a.jsonl.teleopbench-" + dead + "-0.tmp")));
   EXPECT_FALSE(fs::exists(dir_ / (".run.teleopbench-" + dead + "-1.tmp")));
   EXPECT_TRUE(fs::exists(dir_ / (".b.jsonl.teleopbench-" + self + "-0.tmp")));
@@ -145,14 +139,14 @@ TEST_F(AtomicFileTest, PendingDirectoryReplacesAFolderAsAWhole) {
   }  // not committed: the old outputs stay, both of them
   EXPECT_EQ(Read(target / "report.json"), "old report");
   EXPECT_EQ(Read(target / "timeseries.csv"), "old series");
-  EXPECT_THAT(Temporaries(dir_), ::testing::IsEmpty());
+  EXPECT_THAT(Temporaries(dir_.path()), ::testing::IsEmpty());
 
   PendingDirectory folder(target / "", "test");  // a trailing slash names the same folder
   Write(folder.temporary() / "report.json", "new report");
   folder.Commit();
   EXPECT_EQ(Read(target / "report.json"), "new report");
   EXPECT_FALSE(fs::exists(target / "timeseries.csv")) << "an old file survived beside the new one";
-  EXPECT_THAT(Temporaries(dir_), ::testing::IsEmpty());
+  EXPECT_THAT(Temporaries(dir_.path()), ::testing::IsEmpty());
 }
 
 TEST_F(AtomicFileTest, PendingDirectoryCreatesAMissingFolderAndRefusesAFile) {
@@ -208,8 +202,8 @@ void ExpectSignalRemovesTemporaries(const fs::path& dir, int signal_number) {
 }
 
 TEST_F(AtomicFileTest, SigintAndSigtermRemoveThePendingTemporaries) {
-  ExpectSignalRemovesTemporaries(dir_, SIGINT);
-  ExpectSignalRemovesTemporaries(dir_, SIGTERM);
+  ExpectSignalRemovesTemporaries(dir_.path(), SIGINT);
+  ExpectSignalRemovesTemporaries(dir_.path(), SIGTERM);
 }
 
 }  // namespace
