@@ -1,7 +1,9 @@
 #include "sim/loop/run_plots.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -127,8 +129,11 @@ std::string SummaryPlot(const std::filesystem::path& dir, const scoring::RunScor
 
 // Runs gnuplot with `script` on its stdin; returns its stderr and exit status.
 std::pair<int, std::string> RunGnuplot(const std::string& script) {
+  // gnuplot's stdin is a socket, not a pipe, so that writing to a gnuplot that died is an error (MSG_NOSIGNAL), not
+  // a SIGPIPE that would kill the run before its outputs are kept.
   int input[2], errors[2];
-  TB_THROW_UNLESS(::pipe2(input, O_CLOEXEC) == 0 && ::pipe2(errors, O_CLOEXEC) == 0,
+  TB_THROW_UNLESS(::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, input) == 0 &&
+                      ::pipe2(errors, O_CLOEXEC) == 0,
                   "WriteRunPlots(): cannot make a pipe: ", std::strerror(errno));
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -146,19 +151,41 @@ std::pair<int, std::string> RunGnuplot(const std::string& script) {
     ::close(errors[0]);
     TB_THROW("WriteRunPlots(): cannot run gnuplot: ", std::strerror(spawned), " (install gnuplot-nox)");
   }
-  // The script is small (a few KB): gnuplot reads all of it before it writes much to stderr.
+  // Feed the script and drain stderr together, so that neither side waits on the other whatever their sizes.
+  ::fcntl(input[1], F_SETFL, ::fcntl(input[1], F_GETFL) | O_NONBLOCK);
   const char* data = script.data();
   std::size_t left = script.size();
-  while (left > 0) {
-    const ssize_t written = ::write(input[1], data, left);
-    if (written <= 0) break;  // gnuplot died: its status and stderr say why
-    data += written;
-    left -= static_cast<std::size_t>(written);
-  }
-  ::close(input[1]);
   std::string stderr_text;
   char buffer[4096];
-  for (ssize_t n; (n = ::read(errors[0], buffer, sizeof(buffer))) > 0;) stderr_text.append(buffer, static_cast<std::size_t>(n));
+  pollfd streams[2] = {{input[1], POLLOUT, 0}, {errors[0], POLLIN, 0}};  // a negative fd is skipped by poll
+  while (streams[0].fd >= 0 || streams[1].fd >= 0) {
+    if (::poll(streams, 2, -1) < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    if (streams[0].revents != 0) {
+      const ssize_t sent = ::send(input[1], data, left, MSG_NOSIGNAL);
+      if (sent > 0) {
+        data += sent;
+        left -= static_cast<std::size_t>(sent);
+      } else if (errno != EINTR && errno != EAGAIN) {
+        left = 0;  // gnuplot stopped reading (it died): its status and stderr say why
+      }
+      if (left == 0) {
+        ::close(input[1]);  // end of the script
+        streams[0].fd = -1;
+      }
+    }
+    if (streams[1].revents != 0) {
+      const ssize_t n = ::read(errors[0], buffer, sizeof(buffer));
+      if (n > 0) {
+        stderr_text.append(buffer, static_cast<std::size_t>(n));
+      } else if (n == 0 || errno != EINTR) {
+        streams[1].fd = -1;  // gnuplot closed stderr: it has exited
+      }
+    }
+  }
+  if (streams[0].fd >= 0) ::close(input[1]);
   ::close(errors[0]);
   int status = 0;
   ::waitpid(pid, &status, 0);

@@ -79,6 +79,21 @@ for plot in joints errors ee summary; do
     fail "--plots: plot_$plot.png is not a PNG: $(ls -A "$work/plots")"
 done
 
+# A gnuplot that fails: one that floods stderr (1 MiB) without reading its script and exits 1 must neither hang the
+# run (a full stderr pipe) nor kill it (SIGPIPE on the script); the run fails with gnuplot's first line and keeps
+# the previous outputs.
+mkdir -p "$work/fakebin"
+printf '#!/bin/sh\nexec 0<&-\necho "line 1: fake gnuplot refuses" >&2\nhead -c 1048576 /dev/zero | tr "\\0" x >&2\nexit 1\n' \
+  >"$work/fakebin/gnuplot"
+chmod +x "$work/fakebin/gnuplot"
+rc=0
+PATH="$work/fakebin:$PATH" timeout 60 "$bin" run --duration 1 --plots --out "$work/plots" >/dev/null \
+  2>"$work/fake.err" || rc=$?
+[[ $rc -eq 1 ]] || fail "a failing gnuplot: expected exit 1, got $rc: $(head -c 300 "$work/fake.err")"
+grep -qF "gnuplot exited with 1: line 1: fake gnuplot refuses" "$work/fake.err" ||
+  fail "a failing gnuplot: $(head -c 300 "$work/fake.err")"
+[[ -f $work/plots/plot_summary.png ]] || fail "a failing gnuplot lost the previous run's outputs"
+
 # The events column marks the ticks with faults: a device dropout run has dropped-sample ticks (bit 1).
 "$bin" run --duration 2 --device-dropout 0.2 --out "$work/events" >/dev/null 2>&1 || fail "--device-dropout failed"
 awk -F, 'NR > 1 && $NF % 2 == 1 { n++ } END { exit !(n > 0) }' "$work/events/timeseries.csv" ||
