@@ -55,7 +55,7 @@ void AddRenderCommand(CLI::App& app) {
       ->check(InRange(-1e3, 1e3));
   command->add_option("--joint", options->joints, "JOINT=VALUE (rad or m), applied after the rest (repeatable)");
   command->add_option("--size", options->size, "Image size WxH")->capture_default_str();
-  command->add_option("--camera", options->camera, "A camera of the scene, free, track or track:BODY")
+  command->add_option("--camera", options->camera, "A camera of the scene, free, track or track:BODY; several separated by commas are views side by side")
       ->capture_default_str();
   command->add_option("--quality", options->quality, "fast (no MSAA, shadows, reflections) or nice")
       ->capture_default_str();
@@ -65,7 +65,8 @@ void AddRenderCommand(CLI::App& app) {
 
 void RunRender(const RenderOptions& options) {
   const auto [width, height] = ParseImageSize(options.size, "render: --size");
-  sim::RenderConfig config{.width = width, .height = height, .camera = sim::ParseCamera(options.camera)};
+  sim::RenderConfig config{.width = width, .height = height};
+  config.cameras = ParseFlagValue("render: --camera", [&] { return sim::ParseCameras(options.camera); });
   config.quality = ParseFlagValue("render: --quality", [&] { return sim::ParseRenderQuality(options.quality); });
   config.backend = ParseFlagValue("render: --gl", [&] { return sim::ParseGlBackend(options.gl); });
   CheckOutputIsNotAnInput("render", {"--out", options.out}, {{"SCENE", options.scene}});

@@ -97,7 +97,7 @@ loop::CaptureConfig MakeCaptureConfig(const RunOptions& options) {
   loop::CaptureConfig config;
   config.render.width = width;
   config.render.height = height;
-  config.render.camera = sim::ParseCamera(options.camera);
+  config.render.cameras = ParseFlagValue("teleopbench run: --camera", [&] { return sim::ParseCameras(options.camera); });
   config.render.quality =
       ParseFlagValue("teleopbench run: --quality", [&] { return sim::ParseRenderQuality(options.quality); });
   config.render.backend = ParseFlagValue("teleopbench run: --gl", [&] { return sim::ParseGlBackend(options.gl); });
@@ -208,7 +208,7 @@ void AddRunCommand(CLI::App& app) {
                     "Plot the run into DIR/plot_{joints,errors,ee,summary}.png (gnuplot, Debian's gnuplot-nox)");
   command->add_flag("--video", options->video, "Capture the run to DIR/video.mp4 (H.264), the ghost leader and a HUD in it");
   command->add_flag("--frames", options->frames, "Capture the run as PNG frames DIR/frame_NNNNNN.png");
-  command->add_option("--camera", options->camera, "Capture camera: a camera of the scene, free, track or track:BODY")
+  command->add_option("--camera", options->camera, "Capture camera: a camera of the scene, free, track or track:BODY; several separated by commas are views side by side")
       ->capture_default_str();
   command->add_option("--size", options->size, "Capture size WxH (even sides for video)")->capture_default_str();
   command->add_option("--fps", options->fps, "Capture frames per second of sim time")

@@ -1,5 +1,8 @@
 #include "sim/loop/capture.h"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -25,7 +28,7 @@ void Append(std::array<char, N>& buffer, std::size_t& used, const char* format, 
 }  // namespace
 
 RunCapture::RunCapture(const sim::Model& model, CaptureConfig config)
-    : config_(std::move(config)), renderer_(model, config_.render), rgb_(renderer_.frame_bytes()) {
+    : config_(std::move(config)), renderer_(model, config_.render), model_(&model), rgb_(renderer_.frame_bytes()) {
   TB_THROW_UNLESS(!config_.video.empty() || !config_.frames_dir.empty(),
                   "RunCapture: nothing to capture: give a video file, a frames folder or both");
   TB_THROW_UNLESS(config_.fps >= 1 && config_.fps <= kMaxFps, "RunCapture: fps ", config_.fps, " is outside [1, ",
@@ -37,9 +40,19 @@ RunCapture::RunCapture(const sim::Model& model, CaptureConfig config)
 
 RunCapture::~RunCapture() = default;
 
-void RunCapture::OnRunStart(const ClosedLoop& /*loop*/) {
+void RunCapture::OnRunStart(const ClosedLoop& loop) {
   next_frame_ = 0;
   last_events_ = {};
+  site_.emplace(*model_, loop.config().task.ik);
+  chain_scored_.clear();
+  for (const std::string& joint : site_->joint_names()) {
+    const auto found = std::find(loop.scored_joints().begin(), loop.scored_joints().end(), joint);
+    chain_scored_.push_back(found == loop.scored_joints().end()
+                                ? -1
+                                : static_cast<int>(found - loop.scored_joints().begin()));
+  }
+  q_target_.assign(site_->num_joints(), 0.0);
+  q_now_.assign(site_->num_joints(), 0.0);
   if (!config_.frames_dir.empty()) {
     std::error_code error;
     std::filesystem::create_directories(config_.frames_dir, error);
@@ -54,6 +67,24 @@ void RunCapture::OnRunStart(const ClosedLoop& /*loop*/) {
   }
 }
 
+std::pair<double, double> RunCapture::EndEffectorError(const ClosedLoop& loop, const sim::Data& data) {
+  site_->SetBackground(data);
+  const std::span<const sim::QposAddress> qpos = site_->qpos_addresses();
+  for (std::size_t i = 0; i < q_now_.size(); ++i) {
+    q_now_[i] = data.qpos(qpos[i]);
+    // A chain joint that is not scored has no target of its own: it counts as on target.
+    const int scored = chain_scored_[i];
+    q_target_[i] = scored < 0 ? q_now_[i] : data.ctrl(loop.scored_actuators()[static_cast<std::size_t>(scored)]);
+  }
+  const Pose achieved = site_->SitePose(q_now_);
+  const std::optional<Pose> commanded = loop.task_target();
+  const Pose target = commanded ? *commanded : site_->SitePose(q_target_);
+  const Eigen::Vector3d offset(target[0] - achieved[0], target[1] - achieved[1], target[2] - achieved[2]);
+  const Eigen::Quaterniond q_target(target[6], target[3], target[4], target[5]);
+  const Eigen::Quaterniond q_achieved(achieved[6], achieved[3], achieved[4], achieved[5]);
+  return {offset.norm(), q_target.normalized().angularDistance(q_achieved.normalized())};
+}
+
 void RunCapture::ComposeHud(const ClosedLoop& loop, const sim::Data& data, std::int64_t end_ns) {
   std::size_t l = 0, v = 0;
   Append(labels_, l, "sim time\n");
@@ -66,6 +97,9 @@ void RunCapture::ComposeHud(const ClosedLoop& loop, const sim::Data& data, std::
     Append(labels_, l, "%s\n", joints[j].c_str());
     Append(values_, v, "%+.2f deg\n", error * kDegPerRad);
   }
+  const auto [ee_position_m, ee_angle_rad] = EndEffectorError(loop, data);
+  Append(labels_, l, "end effector\n");
+  Append(values_, v, "%.1f mm %.1f deg\n", ee_position_m * 1e3, ee_angle_rad * kDegPerRad);
   const ClosedLoopStats& stats = loop.stats();
   const std::array<std::int64_t, 4> events = {
       loop.device_link_counters().dropped,
@@ -88,7 +122,14 @@ void RunCapture::OnTick(const ClosedLoop& loop, sim::Data& data, std::int64_t en
   // Frame k is due at k / fps s: k * 1e9 <= end_ns * fps in integers, exact for any run length teleopbench allows.
   while (next_frame_ * 1'000'000'000 <= end_ns * config_.fps) {
     if (config_.hud) ComposeHud(loop, data, end_ns);
-    renderer_.Render(data, rgb_, config_.hud ? labels_.data() : nullptr, config_.hud ? values_.data() : nullptr);
+    sim::FrameAnnotations annotations;
+    if (config_.hud) {
+      annotations.labels = labels_.data();
+      annotations.values = values_.data();
+    }
+    const std::optional<Pose> commanded = loop.task_target();
+    if (commanded && loop.config().pose_ghost) annotations.markers = std::span<const Pose>(&*commanded, 1);
+    renderer_.Render(data, rgb_, annotations);
     if (video_) video_->Push(rgb_);
     if (!config_.frames_dir.empty()) {
       // PNG frames are the slow, debugging path: writing them allocates (file names), the video does not.

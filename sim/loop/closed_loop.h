@@ -187,6 +187,12 @@ class ClosedLoop {
   /// Per scored joint (in scored_joints() order): its actuator and its qpos address in the follower's model.
   std::span<const sim::ActuatorId> scored_actuators() const { return scored_actuator_; }
   std::span<const sim::QposAddress> scored_qpos() const { return scored_qpos_; }
+  /// Task mode, during and after a run: the commanded site pose X_FT of the latest command (the follower frame is
+  /// the world); empty in joint mode and before the first command.
+  std::optional<Pose> task_target() const {
+    if (!task_action_ || first_task_target_tick_ < 0) return std::nullopt;
+    return current_task_target_;
+  }
   /// The follower joints of the end-effector chain, in the order of the chain series below.
   const std::vector<std::string>& chain_joints() const;
   const std::vector<std::string>& action_labels() const { return action_labels_; }

@@ -3,9 +3,12 @@
 // Offscreen rendering of a MuJoCo scene to RGB frames, through MuJoCo's own renderer (mjv/mjr) on an offscreen GL
 // context (gl_context.h): no display, any size, rows top-down, nothing allocated per frame.
 //
-//   sim::OffscreenRenderer renderer(model, {.width = 640, .height = 480, .camera = sim::ParseCamera("front")});
+//   sim::OffscreenRenderer renderer(model, {.width = 640, .height = 480, .cameras = {sim::ParseCamera("front")}});
 //   std::vector<std::uint8_t> rgb(renderer.frame_bytes());
 //   renderer.Render(data, rgb);                        // 640 x 480 x 3 bytes, the top row first
+//
+// With several cameras the frame is split into views side by side, left to right, each as tall as the frame and an
+// equal share of its width (two cameras at 1280x480: two 640x480 views).
 //
 // The renderer keeps its own copy of the model (mj_copyModel): the offscreen buffer's size and sample count are
 // model fields that mjr_makeContext reads, and the caller's Model stays const. MuJoCo's outputs are deterministic
@@ -21,6 +24,7 @@
 #include <string_view>
 #include <vector>
 
+#include "retarget/core/pose.h"
 #include "sim/mujoco/model.h"
 #include "sim/render/gl_context.h"
 
@@ -43,6 +47,11 @@ struct CameraSpec {
 
 /// "free", "track", "track:BODY" or a camera name.
 CameraSpec ParseCamera(std::string_view text);
+/// One camera or several separated by commas ("front,track"), left to right.
+/// @throws std::exception if an item is empty or there are more than kMaxRenderViews.
+std::vector<CameraSpec> ParseCameras(std::string_view text);
+
+inline constexpr std::size_t kMaxRenderViews = 4;
 
 /// Rendering quality. kFast (the default, for CI): no multisampling, no shadows, no reflections, about 5x faster
 /// on a software rasteriser. kNice: 4x MSAA, shadows and reflections, as MuJoCo's viewer.
@@ -54,12 +63,23 @@ RenderQuality ParseRenderQuality(std::string_view name);
 struct RenderConfig {
   int width = 640;   ///< pixels, in [kMinRenderSide, kMaxRenderSide]
   int height = 480;
-  CameraSpec camera;
+  /// The views, left to right (1 to kMaxRenderViews); each is width / cameras.size() pixels wide.
+  std::vector<CameraSpec> cameras{CameraSpec{}};
   /// Geom groups shown besides MuJoCo's default 0-2 (e.g. sim::kGhostGeomGroup), each in [0, 5].
   std::vector<int> extra_geom_groups;
   RenderQuality quality = RenderQuality::kFast;
   GlBackend backend = GlBackend::kOsmesa;
 };
+
+/// What is drawn over the scene in one frame.
+struct FrameAnnotations {
+  const char* labels = nullptr;   ///< text at the top left of the first view in MuJoCo's font, lines split by '\n'
+  const char* values = nullptr;   ///< the column beside `labels`, line for line
+  std::span<const Pose> markers;  ///< poses in the world, each drawn as an axis triad (x red, y green, z blue)
+};
+
+/// Most markers one frame draws; more are left out (the scene's geom buffer is sized for them).
+inline constexpr std::size_t kMaxRenderMarkers = 8;
 
 inline constexpr int kMinRenderSide = 16;
 inline constexpr int kMaxRenderSide = 4096;
@@ -82,14 +102,14 @@ class OffscreenRenderer {
   const RenderConfig& config() const { return config_; }
 
   /// Renders `data`'s current state (positions as they are: call Forward after writing qpos) into `rgb`, 8-bit RGB,
-  /// rows top-down. `overlay` (optional) is drawn top-left in MuJoCo's font: lines separated by '\n', each with a
-  /// tab between a label and its value. Does not allocate.
+  /// rows top-down, one view per camera, with `annotations` over it. Does not allocate.
   /// @pre data was made for the model given at construction (checked; aborts otherwise); rgb.size() == frame_bytes().
-  void Render(Data& data, std::span<std::uint8_t> rgb, const char* overlay_labels = nullptr,
-              const char* overlay_values = nullptr);
+  void Render(Data& data, std::span<std::uint8_t> rgb, const FrameAnnotations& annotations = {});
 
  private:
-  struct Mujoco;  // MuJoCo's scene, context, camera and options (renderer.cc)
+  struct Mujoco;  // MuJoCo's scene, context, cameras and options (renderer.cc)
+
+  void AddMarkers(std::span<const Pose> markers);
   RenderConfig config_;
   std::uint64_t model_id_ = 0;
   GlContext gl_;

@@ -35,7 +35,7 @@ void BM_CaptureFrame(benchmark::State& state) {
   Data data(model);
   Reset(model, data, "home");
   const QposAddress pan = ActuatorMap(model).Get("shoulder_pan").qpos_address;
-  RenderConfig config{.width = nice ? 1280 : 640, .height = nice ? 720 : 480, .camera = ParseCamera("front")};
+  RenderConfig config{.width = nice ? 1280 : 640, .height = nice ? 720 : 480, .cameras = {ParseCamera("front")}};
   config.quality = nice ? RenderQuality::kNice : RenderQuality::kFast;
   OffscreenRenderer renderer(model, config);
   std::vector<std::uint8_t> rgb(renderer.frame_bytes());

@@ -15,6 +15,7 @@ extern "C" {
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -33,22 +34,37 @@ using tb::testing::Repo;
 
 class CaptureTest : public ::testing::Test {
  protected:
-  // Runs the SO-101 joint pipeline on upstream's synthetic leader for `duration_s`, capturing with `capture`.
-  std::int64_t Run(CaptureConfig capture, bool pose_ghost, double duration_s) {
+  // Runs the SO-101 joint (or task) pipeline on upstream's synthetic leader for `duration_s`, capturing with
+  // `capture`; the ghost arm is drawn when `pose_ghost` unless `show_ghost_arm` is false. Keeps the HUD's last text.
+  std::int64_t Run(CaptureConfig capture, bool pose_ghost, double duration_s, ActionMode mode = ActionMode::kJoint,
+                   bool show_ghost_arm = true) {
     const sim::Model model = sim::Model::FromFile(Repo(tb::testing::kSo101Scene), {.gain_preset = "kp998_kv"});
-    retarget::Graph graph = pipeline::LoadPipelineFile(Repo(tb::testing::kSo101JointPipeline));
+    retarget::Graph graph = pipeline::LoadPipelineFile(Repo(
+        mode == ActionMode::kJoint ? tb::testing::kSo101JointPipeline : tb::testing::kSo101TaskPipeline));
     devices::ProfileLeaderConfig leader_config;
     leader_config.center = SyntheticLeaderCenter(model, leader_config);
     devices::ProfileLeader leader(leader_config);
     ClosedLoopConfig config;
     config.duration_s = duration_s;
     config.pose_ghost = pose_ghost;
-    if (pose_ghost) capture.render.extra_geom_groups = {sim::kGhostGeomGroup};
+    config.action_mode = mode;
+    if (pose_ghost && show_ghost_arm) capture.render.extra_geom_groups = {sim::kGhostGeomGroup};
     ClosedLoop loop(config, leader, graph, model);
     RunCapture recorder(model, capture);
     loop.SetObserver(&recorder);
     loop.Run();
+    hud_labels_ = recorder.hud_labels();
+    hud_values_ = recorder.hud_values();
     return recorder.frames();
+  }
+
+  // The HUD value on the line labelled `label` in the last run's last frame; empty if there is none.
+  std::string HudValue(std::string_view label) const {
+    std::istringstream labels(hud_labels_), values(hud_values_);
+    for (std::string l, v; std::getline(labels, l) && std::getline(values, v);) {
+      if (l == label) return v;
+    }
+    return {};
   }
 
   static std::vector<std::uint8_t> ReadPng(const std::filesystem::path& path) {
@@ -69,13 +85,14 @@ class CaptureTest : public ::testing::Test {
   }
 
   tb::testing::ScratchDir dir_;
+  std::string hud_labels_, hud_values_;
 };
 
 CaptureConfig Small(int fps) {
   CaptureConfig config;
   config.render.width = 160;
   config.render.height = 120;
-  config.render.camera = sim::ParseCamera("front");
+  config.render.cameras = {sim::ParseCamera("front")};
   config.fps = fps;
   return config;
 }
@@ -143,6 +160,44 @@ TEST_F(CaptureTest, TheHudIsDrawnAndCanBeTurnedOff) {
   const double hud_fraction = FractionDiffering(hud, bare);
   RecordProperty("hud_fraction", std::to_string(hud_fraction));
   EXPECT_GT(hud_fraction, kMinHudFraction);
+}
+
+// The HUD's end-effector line: the site at the joint targets (joint mode) or the commanded pose (task mode) against
+// the site now. Upstream's synthetic leader keeps the kp998_kv follower within a few centimetres of its target.
+TEST_F(CaptureTest, TheHudShowsTheEndEffectorError) {
+  constexpr double kMaxEeErrorMm = 50.0;
+  for (const ActionMode mode : {ActionMode::kJoint, ActionMode::kTask}) {
+    CaptureConfig capture = Small(2);
+    capture.frames_dir = dir_ / (mode == ActionMode::kJoint ? "joint" : "task");
+    Run(capture, false, 1.0, mode);
+    const std::string value = HudValue("end effector");
+    double mm = -1.0, deg = -1.0;
+    ASSERT_EQ(std::sscanf(value.c_str(), "%lf mm %lf deg", &mm, &deg), 2) << "HUD value: '" << value << "'";
+    EXPECT_GT(mm, 0.0);  // the follower lags a moving target
+    EXPECT_LT(mm, kMaxEeErrorMm);
+    EXPECT_GE(deg, 0.0);
+    EXPECT_LE(deg, 180.0);
+  }
+}
+
+// Task mode: the commanded end-effector pose is drawn (an axis triad) when the ghost is on, and only then.
+TEST_F(CaptureTest, TaskModeDrawsTheCommandedPose) {
+  CaptureConfig capture = Small(2);
+  capture.hud = false;
+  // A free camera that frames the whole arm at upstream's synthetic poses (the triad is at the gripper).
+  capture.render.cameras = {
+      sim::CameraSpec{.lookat = std::array<double, 3>{0.0, 0.0, 0.3}, .distance = 1.1, .azimuth = 135, .elevation = -15}};
+  capture.frames_dir = dir_ / "marked";
+  Run(capture, /*pose_ghost=*/true, 1.0, ActionMode::kTask, /*show_ghost_arm=*/false);
+  capture.frames_dir = dir_ / "plain";
+  Run(capture, /*pose_ghost=*/false, 1.0, ActionMode::kTask);
+  const std::vector<std::uint8_t> marked = ReadPng(dir_ / "marked" / "frame_000001.png");
+  const std::vector<std::uint8_t> plain = ReadPng(dir_ / "plain" / "frame_000001.png");
+  // The triad at the gripper is small at 160x120 (measured 0.1 % of the bytes); nothing else differs.
+  constexpr double kMinMarkerFraction = 0.0005;
+  const double marker_fraction = FractionDiffering(marked, plain);
+  RecordProperty("marker_fraction", std::to_string(marker_fraction));
+  EXPECT_GT(marker_fraction, kMinMarkerFraction);
 }
 
 TEST_F(CaptureTest, NothingToCaptureAndABadSizeAreRefused) {

@@ -80,7 +80,7 @@ std::vector<std::uint8_t> RenderSo101(GlBackend backend, int width, int height, 
   Data data(model);
   Reset(model, data, "home");
   SetJoint(model, data, "shoulder_pan", shoulder_pan);
-  OffscreenRenderer renderer(model, {.width = width, .height = height, .camera = ParseCamera("front"),
+  OffscreenRenderer renderer(model, {.width = width, .height = height, .cameras = {ParseCamera("front")},
                                      .backend = backend});
   std::vector<std::uint8_t> rgb(renderer.frame_bytes());
   renderer.Render(data, rgb);
@@ -91,7 +91,7 @@ TEST(RenderTest, RendersTheSizeAskedForWithTheTopRowFirst) {
   const Model model = Model::FromString(kTwoBoxes, "two_boxes.xml");
   Data data(model);
   // Not the model's offwidth/offheight (640x480 by default): the buffer is sized from the request.
-  OffscreenRenderer renderer(model, {.width = 200, .height = 150, .camera = ParseCamera("ahead")});
+  OffscreenRenderer renderer(model, {.width = 200, .height = 150, .cameras = {ParseCamera("ahead")}});
   ASSERT_EQ(renderer.frame_bytes(), 200u * 150u * 3u);
   std::vector<std::uint8_t> rgb(renderer.frame_bytes());
   renderer.Render(data, rgb);
@@ -166,14 +166,80 @@ TEST(RenderTest, OsmesaAndEglGiveTheSameImage) {
   EXPECT_EQ(osmesa, egl);
 }
 
+// Two cameras tile the frame: each half of a 400x150 frame is exactly the 200x150 frame of its camera alone.
+TEST(RenderTest, TwoCamerasAreTwoViewsSideBySide) {
+  const Model model = Model::FromString(kTwoBoxes, "two_boxes.xml");
+  Data data(model);
+  const auto render = [&](int width, std::string_view cameras) {
+    OffscreenRenderer renderer(model, {.width = width, .height = 150, .cameras = ParseCameras(cameras)});
+    std::vector<std::uint8_t> rgb(renderer.frame_bytes());
+    renderer.Render(data, rgb);
+    return rgb;
+  };
+  const std::vector<std::uint8_t> ahead = render(200, "ahead");
+  const std::vector<std::uint8_t> free = render(200, "free");
+  const std::vector<std::uint8_t> both = render(400, "ahead,free");
+  ASSERT_NE(ahead, free) << "the two cameras see the same picture: the test would prove nothing";
+  std::vector<std::uint8_t> left, right;
+  for (int y = 0; y < 150; ++y) {
+    const auto row = both.begin() + static_cast<std::ptrdiff_t>(y) * 400 * 3;
+    left.insert(left.end(), row, row + 200 * 3);
+    right.insert(right.end(), row + 200 * 3, row + 400 * 3);
+  }
+  EXPECT_EQ(left, ahead);
+  EXPECT_EQ(right, free);
+}
+
+// A marker is drawn at its pose with its orientation, in that frame only.
+TEST(RenderTest, MarkersDrawAPoseAsAnAxisTriad) {
+  const Model model = Model::FromString(kTwoBoxes, "two_boxes.xml");
+  Data data(model);
+  OffscreenRenderer renderer(model, {.width = 200, .height = 150, .cameras = {ParseCamera("ahead")}});
+  const auto render = [&](std::span<const Pose> markers) {
+    std::vector<std::uint8_t> rgb(renderer.frame_bytes());
+    renderer.Render(data, rgb, {.markers = markers});
+    return rgb;
+  };
+  const Pose straight = {1.0, 0, 0, 0, 0, 0, 1};
+  const Pose turned = {1.0, 0, 0, std::sqrt(0.5), 0, 0, std::sqrt(0.5)};  // 90 deg about x: z to -y, y to z
+  const std::vector<std::uint8_t> none = render({});
+  const std::vector<std::uint8_t> marked = render({&straight, 1});
+  const std::vector<std::uint8_t> rotated = render({&turned, 1});
+  // A 6 cm triad 1 m ahead of a 60 deg camera covers a few hundred of the 30 000 pixels.
+  constexpr double kMinMarkerFraction = 0.001;
+  EXPECT_GT(FractionDiffering(none, marked, 16), kMinMarkerFraction);
+  EXPECT_GT(FractionDiffering(marked, rotated, 16), kMinMarkerFraction) << "the orientation is not drawn";
+  EXPECT_EQ(render({}), none) << "a marker stayed in the next frame";
+  // The z axis points up: the picture above the centre gains blue where the triad is.
+  const Channels above_none = MeanOfRows(none, 200, 50, 75);
+  const Channels above_marked = MeanOfRows(marked, 200, 50, 75);
+  EXPECT_GT(above_marked.blue - above_marked.red, above_none.blue - above_none.red);
+}
+
+TEST(RenderTest, CameraListsAreParsedAndBounded) {
+  const std::vector<CameraSpec> cameras = ParseCameras("front,track:gripper,free");
+  ASSERT_EQ(cameras.size(), 3u);
+  EXPECT_EQ(cameras[0].kind, CameraSpec::Kind::kNamed);
+  EXPECT_EQ(cameras[1].kind, CameraSpec::Kind::kTrack);
+  EXPECT_EQ(cameras[1].name, "gripper");
+  EXPECT_EQ(cameras[2].kind, CameraSpec::Kind::kFree);
+  EXPECT_THAT([] { (void)ParseCameras("front,,top"); },
+              ThrowsMessage<tb::Error>(HasSubstr("cameras 'front,,top': an empty camera name")));
+  EXPECT_THAT([] { (void)ParseCameras("a,b,c,d,e"); },
+              ThrowsMessage<tb::Error>(HasSubstr("5 cameras; a frame holds at most 4 views")));
+  const Model model = Model::FromString(kTwoBoxes, "two_boxes.xml");
+  EXPECT_THAT([&] { OffscreenRenderer(model, {.width = 40, .cameras = ParseCameras("ahead,ahead,ahead")}); },
+              ThrowsMessage<tb::Error>(HasSubstr("3 views in 40 pixels are narrower than 16 each")));
+}
+
 TEST(RenderTest, ErrorsNameTheCameraTheSizeAndTheBackend) {
   const Model model = Model::FromFile(Repo(testing::kSo101Scene));
-  EXPECT_THAT([&] { OffscreenRenderer(model, {.camera = ParseCamera("behind")}); },
+  EXPECT_THAT([&] { OffscreenRenderer(model, {.cameras = {ParseCamera("behind")}}); },
               ThrowsMessage<tb::Error>(AllOf(HasSubstr("has no camera 'behind'"),
                                              HasSubstr("its cameras are [front, side, top]"))));
   EXPECT_THAT([&] { OffscreenRenderer(model, {.width = 8000}); },
               ThrowsMessage<tb::Error>(HasSubstr("size 8000x480 is outside [16, 4096] per side")));
-  EXPECT_THAT([&] { OffscreenRenderer(model, {.camera = ParseCamera("track:nose")}); },
+  EXPECT_THAT([&] { OffscreenRenderer(model, {.cameras = {ParseCamera("track:nose")}}); },
               ThrowsMessage<tb::Error>(HasSubstr("has no body 'nose' to track")));
   // OSMesa is loaded now (by the renderers above): EGL cannot join it in this process.
   EXPECT_THAT([] { GlContext context(GlBackend::kEgl); },
