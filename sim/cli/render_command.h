@@ -23,6 +23,9 @@ struct RenderOptions {
   std::string preset;                  ///< a gain preset of the scene (rendering does not depend on it)
   std::string keyframe;                ///< start from this keyframe; empty: qpos0
   std::vector<double> qpos;            ///< the whole qpos, in the model's order (nq values)
+  std::string timeseries;              ///< a run's timeseries.csv: pose the follower from its row at `time_s`
+  double time_s = 0.0;                 ///< the row's t_s (the nearest row)
+  bool ghost = false;                  ///< with `timeseries`: pose the ghost leader from the row's leader columns
   std::vector<std::string> joints;     ///< "JOINT=VALUE" (rad or m), applied last
   std::string size = "640x480";
   std::string camera = "free";

@@ -107,4 +107,26 @@ status=0
 "$bin" render "$src/scenes/so101_follower.xml" --size 9000x10 --out "$work/x.png" 2>/dev/null || status=$?
 [[ $status -eq 2 && ! -e "$work/x.png" ]] || fail "render with a bad size exited with $status"
 
+# render from a run's timeseries.csv: the follower at the row nearest --time is the picture of the same joint values
+# given by hand, byte for byte; --ghost adds the leader; a time past the run is refused.
+(cd "$src" && "$bin" run --duration 1 --out "$work/series_run" >/dev/null 2>&1) || fail "run for the timeseries failed"
+series=$work/series_run/timeseries.csv
+"$bin" render "$src/scenes/so101_follower.xml" --timeseries "$series" --time 0.5 --camera front --size 96x64 \
+  --out "$work/row.png" 2>/dev/null || fail "render --timeseries exited with $?"
+joints=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i ~ /^follower_/) col[i] = substr($i, 10) }
+  NR > 1 && $1 == 0.5 { for (i in col) printf "--joint %s=%s ", col[i], $i }' "$series")
+[[ -n $joints ]] || fail "no row at t_s = 0.5 in $series"
+# shellcheck disable=SC2086  # $joints is a list of flags
+"$bin" render "$src/scenes/so101_follower.xml" $joints --camera front --size 96x64 --out "$work/by_hand.png" \
+  2>/dev/null || fail "render --joint of the row's values exited with $?"
+cmp -s "$work/row.png" "$work/by_hand.png" || fail "render --timeseries differs from the row's joints given by hand"
+"$bin" render "$src/scenes/so101_follower.xml" --timeseries "$series" --time 0.5 --ghost --camera front --size 96x64 \
+  --out "$work/row_ghost.png" 2>/dev/null || fail "render --timeseries --ghost exited with $?"
+! cmp -s "$work/row.png" "$work/row_ghost.png" || fail "render --ghost drew no ghost"
+status=0
+"$bin" render "$src/scenes/so101_follower.xml" --timeseries "$series" --time 5 --out "$work/late.png" \
+  2>"$work/late.err" || status=$?
+[[ $status -eq 2 && ! -e "$work/late.png" ]] || fail "render --time past the run exited with $status"
+grep -qF "render: --time 5: '$series' spans 0 to 1 s" "$work/late.err" || fail "render --time error: $(cat "$work/late.err")"
+
 echo "cli_smoke: OK"
