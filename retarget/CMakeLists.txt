@@ -37,6 +37,7 @@ add_library(tb_pipeline
   pipeline/node_registry.cc
   pipeline/parameter_file.cc
   pipeline/pipeline_file.cc
+  pipeline/settings_file.cc
   pipeline/yaml_support.cc
 )
 add_library(tb::pipeline ALIAS tb_pipeline)

@@ -47,6 +47,10 @@ struct Where {
   }
 };
 
+// The one YAML document of `text` (null for an empty text). Fails at `where` on a syntax error (with its line and
+// column) or on a second document. Safe on malformed text that makes yaml-cpp's LoadAll loop.
+YAML::Node LoadOneDocument(std::string_view text, const Where& where);
+
 // One key of a mapping with the nodes of its key and value (for their lines).
 struct Entry {
   std::string key;

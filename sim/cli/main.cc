@@ -1,7 +1,7 @@
 // teleopbench: the command-line front end, a thin main over the tb::cli commands. The only place in teleopbench
 // that catches exceptions (besides the tests): each subcommand throws, and this prints one line and chooses the
 // exit code: 0 success (and --help, --version), 2 a usage error (CLI11's parse errors and tb::cli::UsageError),
-// 1 every other error.
+// 3 a run that failed its scenario's pass criteria (tb::cli::CriteriaFailed), 1 every other error.
 
 #include <CLI/CLI.hpp>
 
@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   } catch (const tb::cli::UsageError& e) {
     std::fprintf(stderr, "teleopbench: error: %s (run 'teleopbench --help' for usage)\n", e.what());
     return tb::cli::kExitUsage;
+  } catch (const tb::cli::CriteriaFailed& e) {
+    std::fprintf(stderr, "teleopbench: FAIL: %s\n", e.what());
+    return tb::cli::kExitCriteriaFailed;
   } catch (const std::exception& e) {  // tb::Error, and what is not ours (std::bad_alloc): one form for tools
     std::fprintf(stderr, "teleopbench: error: %s\n", e.what());
     return tb::cli::kExitError;

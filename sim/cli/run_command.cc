@@ -17,6 +17,8 @@
 #include "retarget/core/atomic_file.h"
 #include "sim/cli/render_command.h"
 #include "sim/cli/stream_spec.h"
+#include "sim/cli/data_files.h"
+#include "sim/cli/scenario.h"
 #include "sim/cli/usage.h"
 #include "sim/loop/capture.h"
 #include "sim/loop/run_html.h"
@@ -131,7 +133,11 @@ void AddRunCommand(CLI::App& app) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* command = app.add_subcommand(
       "run", "Run the closed loop: a leader stream -> pipeline -> MuJoCo follower, scored into report.json");
-  command->add_option("--scene", options->scene, "Follower scene (MJCF or URDF)")->capture_default_str();
+  command->add_option("scenario", options->scenario,
+                      std::string("Scenario file or built-in name, whose keys give the flags not given here (default: ") +
+                          std::string(kDefaultScenario) + ")");
+  command->add_option("--scene", options->scene, "Follower scene (MJCF or URDF), or a built-in name")
+      ->capture_default_str();
   command
       ->add_option("--preset", options->preset,
                    std::string("Gain preset of the scene (scenes/so101_follower.xml: ") + kBundledScenePresets +
@@ -146,7 +152,7 @@ void AddRunCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
   command->add_option("--pipeline", options->pipeline,
-                      "Pipeline file (default scenes/pipelines/so101_follower_<action>.yaml)");
+                      "Pipeline file or built-in name (default so101_follower_<action>, in scenes/pipelines/)");
   command->add_option("--action", options->action, "Action adapter: joint (joint targets) or task (ee_pose + IK)")
       ->capture_default_str();
   command->add_option("--duration", options->loop.duration_s, "Sim time to run (s)")
@@ -202,8 +208,8 @@ void AddRunCommand(CLI::App& app) {
   command->add_flag("--strict", options->strict,
                     "Refuse an MCAP recording that was cut short (default: use the part kept, with a warning)");
   command->add_option("--out", options->out,
-                      "Output folder for report.json, timeseries.csv (and video.mp4, frames), replaced as a whole")
-      ->capture_default_str();
+                      "Output folder for report.json, timeseries.csv (and video.mp4, frames), replaced as a whole "
+                      "(default: teleopbench-out/<scenario name>)");
   command->add_flag("--plots", options->plots,
                     "Plot the run into DIR/plot_{joints,errors,ee,summary}.png (gnuplot, Debian's gnuplot-nox)");
   command->add_flag("--video", options->video, "Capture the run to DIR/video.mp4 (H.264), the ghost leader and a HUD in it");
@@ -219,7 +225,15 @@ void AddRunCommand(CLI::App& app) {
   command->add_option("--gl", options->gl, "GL backend: osmesa or egl")->capture_default_str();
   command->add_flag("--no-hud", options->no_hud, "Capture without the HUD (time, joint errors, events)");
   command->add_flag("--no-ghost", options->no_ghost, "Capture without the ghost leader");
-  command->callback([options] { RunClosedLoop(*options); });
+  command->callback([options, command] {
+    const Scenario scenario = LoadScenario(options->scenario.empty() ? kDefaultScenario : options->scenario, *command);
+    ApplyScenario(scenario, *command);
+    options->name = scenario.name;
+    options->pass = scenario.pass;
+    options->inline_pipeline = scenario.inline_pipeline;
+    options->pipeline_source = scenario.path + " (inline pipeline)";
+    RunClosedLoop(*options);
+  });
 }
 
 void RunClosedLoop(RunOptions options) {
@@ -232,7 +246,12 @@ void RunClosedLoop(RunOptions options) {
                   "nothing to track");
   options.loop.task.gripper_input =
       options.gripper_input == "signed" ? sim::GripperInput::kSigned : sim::GripperInput::kClosedness;
-  if (options.pipeline.empty()) options.pipeline = "scenes/pipelines/so101_follower_" + options.action + ".yaml";
+  // Built-in names and bundled files (scenes/..., recordings/...) are found from any folder.
+  options.scene = ResolveDataPath(options.scene, DataKind::kScene);
+  if (options.pipeline.empty() && options.inline_pipeline.empty()) options.pipeline = "so101_follower_" + options.action;
+  if (!options.pipeline.empty()) options.pipeline = ResolveDataPath(options.pipeline, DataKind::kPipeline);
+  options.stream = ResolveStreamPath(options.stream);
+  if (options.out.empty()) options.out = "teleopbench-out/" + options.name;
   options.loop.device_faults.offsets = ParseJointValues(options.device_offsets, "teleopbench run: --device-offset", "elbow_flex=0.1");
   options.loop.actuator_faults.offsets = ParseJointValues(options.actuator_offsets, "teleopbench run: --actuator-offset", "elbow_flex=0.1");
   options.loop.actuator_faults.seed = options.loop.device_faults.seed + 1;  // independent streams, one seed
@@ -263,7 +282,9 @@ void RunClosedLoop(RunOptions options) {
 
   const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset});
   ParseFlagValue("teleopbench run: --initial-pose", [&] { loop::CheckInitialPose(options.loop.initial_pose, model); });
-  retarget::Graph graph = pipeline::LoadPipelineFile(options.pipeline);
+  retarget::Graph graph = options.pipeline.empty()
+                              ? pipeline::ParsePipeline(options.inline_pipeline, options.pipeline_source)
+                              : pipeline::LoadPipelineFile(options.pipeline);
   std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
   options.loop.leader_description = "--stream '" + options.stream + "'";
   loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
@@ -284,14 +305,16 @@ void RunClosedLoop(RunOptions options) {
   }
   closed_loop.Run();
   const scoring::RunScores scores = closed_loop.ComputeScores();
-  const loop::RunDescription description = {{"scene", options.scene},
+  const loop::RunDescription description = {{"scenario", options.name},
+                                             {"scene", options.scene},
                                              {"preset", options.preset},
                                              {"stream", options.stream},
-                                             {"pipeline", options.pipeline}};
-  const std::string report_json = loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores);
+                                             {"pipeline", options.pipeline.empty() ? options.pipeline_source
+                                                                                   : options.pipeline}};
+  const loop::RunOutputs outputs = loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores, options.pass);
   if (options.plots) loop::WriteRunPlots(out.temporary(), closed_loop, scores);
   // Last: the page embeds the plots and links the video written above.
-  loop::WriteRunHtml(out.temporary(), description, closed_loop, scores, report_json);
+  loop::WriteRunHtml(out.temporary(), description, closed_loop, scores, outputs.report_json);
   out.Commit();
   std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
   const loop::ClosedLoopStats& stats = closed_loop.stats();
@@ -305,6 +328,18 @@ void RunClosedLoop(RunOptions options) {
                static_cast<long long>(stats.ticks), stats.wall_time_s,
                stats.wall_time_s > 0 ? static_cast<double>(stats.ticks) / stats.wall_time_s : 0.0,
                options.out.c_str(), captured.c_str());
+  if (outputs.criteria.empty()) return;
+  std::size_t failed = 0;
+  for (const loop::CriterionResult& result : outputs.criteria) {
+    std::printf("%s  %s\n", result.passed ? "pass" : "FAIL", result.verdict.c_str());
+    failed += result.passed ? 0 : 1;
+  }
+  if (failed > 0) {
+    const auto first = std::find_if(outputs.criteria.begin(), outputs.criteria.end(),
+                                    [](const loop::CriterionResult& result) { return !result.passed; });
+    throw CriteriaFailed(internal::Concat("scenario '", options.name, "': ", failed, " of ", outputs.criteria.size(),
+                                          " pass criteria failed; first: ", first->verdict));
+  }
 }
 
 }  // namespace tb::cli

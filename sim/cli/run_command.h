@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/loop/closed_loop.h"
+#include "sim/loop/criteria.h"
 
 namespace CLI {
 class App;
@@ -16,15 +17,22 @@ class App;
 namespace tb::cli {
 
 struct RunOptions {
-  std::string scene = "scenes/so101_follower.xml";
+  /// A scenario file or built-in name whose keys give the flags not on the command line (scenario.h); empty: the
+  /// default scenario.
+  std::string scenario;
+  std::string scene = "so101_follower";  ///< a scene file, or a built-in name (data_files.h)
   std::string preset = "kp998_kv";  ///< the faithful STS3215 (kv inside the force-limited actuator)
   /// "synthetic:<profile>" (upstream, step, chirp, sweep) or a trace file (.csv or .mcap).
   std::string stream = "synthetic:upstream";
   double gripper_scale = 0.01;  ///< CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)
-  std::string pipeline;         ///< empty: scenes/pipelines/so101_follower_<joint|task>.yaml
+  std::string pipeline;         ///< empty: the built-in so101_follower_<joint|task> (scenes/pipelines/)
+  std::string inline_pipeline;  ///< a scenario's pipeline given inline (YAML text); used when `pipeline` is empty
+  std::string pipeline_source;  ///< names the inline pipeline in messages
   std::string action = "joint";
   std::string gripper_input = "closedness";  ///< task mode: "closedness" ([0, 1]) or "signed" ([-1, 1])
-  std::string out = "out/run";
+  std::string out;   ///< empty: teleopbench-out/<name>
+  std::string name = "run";  ///< the scenario's name: the default output folder's
+  std::vector<loop::Criterion> pass;  ///< the scenario's pass criteria
   bool strict = false;  ///< a recording cut short is an error, not a warning
   // Capture (sim/loop/capture.h): into the --out folder, beside report.json.
   bool plots = false;            ///< DIR/plot_*.png (gnuplot)
@@ -56,8 +64,9 @@ inline constexpr const char* kBundledScenePresets = "kp998_kv, menagerie, kp998,
 /// Adds the `run` subcommand to `app`.
 void AddRunCommand(CLI::App& app);
 
-/// Runs the closed loop and writes its outputs; prints the summary table to stdout.
-/// @throws std::exception naming the scene, pipeline, stream or option that is wrong.
+/// Runs the closed loop and writes its outputs; prints the summary table (and the criteria's verdicts) to stdout.
+/// @throws std::exception naming the scene, pipeline, stream or option that is wrong; CriteriaFailed after writing
+///         the outputs when a pass criterion fails.
 void RunClosedLoop(RunOptions options);
 
 }  // namespace tb::cli

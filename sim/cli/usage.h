@@ -25,6 +25,12 @@ class UsageError : public Error {
   using Error::Error;
 };
 
+/// A run that completed and wrote its outputs but failed a pass criterion of its scenario: exit code 3.
+class CriteriaFailed : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Runs `parse` (a library's parser of a flag's value, which throws tb::Error) and rethrows its error as a
 /// UsageError that starts with `flag_context` ("run: --action"), so a bad value exits 2 and names its flag.
 template <typename Parse>
@@ -45,6 +51,7 @@ std::vector<std::pair<std::string, double>> ParseJointValues(const std::vector<s
 /// Exit codes of teleopbench.
 inline constexpr int kExitError = 1;
 inline constexpr int kExitUsage = 2;
+inline constexpr int kExitCriteriaFailed = 3;
 
 /// A CLI11 check for a numeric flag: finite and within [min, max] (or (min, max] when `min_open`). CLI11 prefixes
 /// its message with the flag's name.

@@ -3,6 +3,7 @@
 add_library(tb_loop
   capture.cc
   closed_loop.cc
+  criteria.cc
   faults.cc
   run_html.cc
   run_plots.cc

@@ -198,8 +198,9 @@ std::string LagCell(const scoring::LagEstimate& lag) {
 
 }  // namespace
 
-std::string WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
-                            const ClosedLoop& loop, const scoring::RunScores& scores) {
+RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
+                           const ClosedLoop& loop, const scoring::RunScores& scores,
+                           std::span<const Criterion> criteria) {
   const ClosedLoopConfig& config = loop.config();
   json report;
   report["versions"] = {{"teleopbench", TB_VERSION}, {"mujoco", sim::MujocoVersion()}};
@@ -222,10 +223,24 @@ std::string WriteRunOutputs(const std::filesystem::path& directory, const RunDes
                            {"ticks_per_second", loop.stats().wall_time_s > 0
                                                     ? static_cast<double>(loop.stats().ticks) / loop.stats().wall_time_s
                                                     : 0.0}};
-  std::string report_text = report.dump(2) + "\n";
-  WriteFileAtomically(directory / kRunOutputFiles[0], report_text, "WriteRunOutputs()");
+  RunOutputs outputs;
+  if (!criteria.empty()) {
+    // Evaluated on the report as it is written, so that a criterion's path is the path a reader sees.
+    outputs.criteria = EvaluateCriteria(criteria, report.dump());
+    json verdicts = json::array();
+    for (const CriterionResult& result : outputs.criteria) {
+      verdicts.push_back({{"criterion", result.criterion.text},
+                          {"measured", result.measured ? json(*result.measured) : json()},
+                          {"passed", result.passed},
+                          {"verdict", result.verdict}});
+    }
+    report["criteria"] = std::move(verdicts);
+    report["passed"] = outputs.passed();
+  }
+  outputs.report_json = report.dump(2) + "\n";
+  WriteFileAtomically(directory / kRunOutputFiles[0], outputs.report_json, "WriteRunOutputs()");
   WriteFileAtomically(directory / kRunOutputFiles[1], TimeseriesCsv(loop), "WriteRunOutputs()");
-  return report_text;
+  return outputs;
 }
 
 bool IsRunOutputName(std::string_view name) {

@@ -4,13 +4,17 @@
 // warnings, fault counts), timeseries.csv (t, leader, command and follower per joint, EE errors) and the summary
 // table printed at the end.
 
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <map>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "sim/loop/closed_loop.h"
+#include "sim/loop/criteria.h"
 #include "sim/scoring/recorder.h"
 
 namespace tb::loop {
@@ -32,10 +36,21 @@ bool IsRunOutputName(std::string_view name);
 /// messages. @throws std::exception naming the folder and the first foreign entry otherwise.
 void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_view flag);
 
-/// Writes report.json and timeseries.csv into `directory` (an existing folder: the run's pending output folder)
-/// and returns report.json's text (for report.html). @throws std::exception naming the file on I/O failure.
-std::string WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
-                     const ClosedLoop& loop, const scoring::RunScores& scores);
+/// What WriteRunOutputs wrote: report.json's text (for report.html) and the verdict of each pass criterion.
+struct RunOutputs {
+  std::string report_json;
+  std::vector<CriterionResult> criteria;
+  bool passed() const {
+    return std::all_of(criteria.begin(), criteria.end(), [](const CriterionResult& c) { return c.passed; });
+  }
+};
+
+/// Writes report.json and timeseries.csv into `directory` (an existing folder: the run's pending output folder).
+/// `criteria` are evaluated against the report and written into it ("criteria": each with its measured value and
+/// verdict; "passed": all of them). @throws std::exception naming the file on I/O failure.
+RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
+                           const ClosedLoop& loop, const scoring::RunScores& scores,
+                           std::span<const Criterion> criteria = {});
 
 /// The summary table: per joint RMSE / MAE / max / p95 (mrad), lag (ms, with its correlation), and the aggregate,
 /// end-effector and fault lines.
