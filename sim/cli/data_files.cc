@@ -83,8 +83,8 @@ std::string ResolveDataPath(std::string_view text, DataKind kind, const fs::path
   return base.empty() ? std::string(text) : (base / path).string();
 }
 
-std::string ResolveStreamPath(const std::string& text, const fs::path& base) {
-  const StreamSpec spec = ParseStreamSpec(text, "stream");
+std::string ResolveStreamPath(const std::string& text, std::string_view flag, const fs::path& base) {
+  const StreamSpec spec = ParseStreamSpec(text, flag);
   if (!spec.is_file()) return text;
   const std::size_t at = text.find(spec.path);
   // The kind only matters for built-in names, which a file spec never is (it has an extension).

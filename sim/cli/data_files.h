@@ -35,8 +35,9 @@ enum class DataKind {
 std::string ResolveDataPath(std::string_view text, DataKind kind, const std::filesystem::path& base = {});
 
 /// A stream spec (stream_spec.h) with its file part resolved as ResolveDataPath does (recordings/... is found in the
-/// data folder); a device or synthetic spec is returned as it is. @throws std::exception for a malformed spec.
-std::string ResolveStreamPath(const std::string& spec, const std::filesystem::path& base = {});
+/// data folder); a device or synthetic spec is returned as it is. @throws UsageError starting with `flag` for a
+/// malformed spec.
+std::string ResolveStreamPath(const std::string& spec, std::string_view flag, const std::filesystem::path& base = {});
 
 /// Whether `text` is a built-in name rather than a path.
 bool IsBuiltinName(std::string_view text);

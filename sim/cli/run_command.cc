@@ -250,7 +250,7 @@ void RunClosedLoop(RunOptions options) {
   options.scene = ResolveDataPath(options.scene, DataKind::kScene);
   if (options.pipeline.empty() && options.inline_pipeline.empty()) options.pipeline = "so101_follower_" + options.action;
   if (!options.pipeline.empty()) options.pipeline = ResolveDataPath(options.pipeline, DataKind::kPipeline);
-  options.stream = ResolveStreamPath(options.stream);
+  options.stream = ResolveStreamPath(options.stream, "teleopbench run: --stream");
   if (options.out.empty()) options.out = "teleopbench-out/" + options.name;
   options.loop.device_faults.offsets = ParseJointValues(options.device_offsets, "teleopbench run: --device-offset", "elbow_flex=0.1");
   options.loop.actuator_faults.offsets = ParseJointValues(options.actuator_offsets, "teleopbench run: --actuator-offset", "elbow_flex=0.1");

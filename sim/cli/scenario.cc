@@ -87,7 +87,7 @@ Scenario LoadScenario(std::string_view path_or_name, const CLI::App& run_command
       for (std::string& value : flag.values) {
         if (flag.key == "scene") value = ResolveDataPath(value, DataKind::kScene, folder);
         if (flag.key == "pipeline") value = ResolveDataPath(value, DataKind::kPipeline, folder);
-        if (flag.key == "stream") value = ParseFlagValue(where, [&] { return ResolveStreamPath(value, folder); });
+        if (flag.key == "stream") value = ResolveStreamPath(value, where, folder);
       }
       scenario.flags.push_back(std::move(flag));
     }

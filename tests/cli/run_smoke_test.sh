@@ -109,7 +109,7 @@ check_outputs "$work/trace" 201
 "$bin" run --duration 1 --video --size 160x120 --out "$work/video" >/dev/null 2>"$work/video.err" ||
   fail "--video exited with $?: $(cat "$work/video.err")"
 [[ -s "$work/video/video.mp4" && -s "$work/video/report.json" ]] || fail "--video: $(ls -A "$work/video")"
-grep -qF "report.json, timeseries.csv, report.html, video.mp4 (31 frames)" "$work/video.err" || fail "--video: $(cat "$work/video.err")"
+grep -qF "report.json, timeseries.csv, report.html, plot_*.png, video.mp4 (31 frames)" "$work/video.err" || fail "--video: $(cat "$work/video.err")"
 [[ $(head -c 8 "$work/video/video.mp4" | tail -c 4) == ftyp ]] || fail "video.mp4 is not an MP4"
 
 # expect_error NAME CODE TEXT ARGS...: exits CODE (2: a usage error, 1: any other) with exactly one stderr line that
