@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <numeric>
 
 #include "retarget/core/error.h"
@@ -70,7 +71,10 @@ Scenario LoadScenario(std::string_view path_or_name, const CLI::App& run_command
     };
     if (setting.key == kNameKey) {
       scenario.name = single();
-      TB_USAGE_UNLESS(IsBuiltinName(scenario.name), where, ": '", scenario.name,
+      const bool plain = !scenario.name.empty() && std::all_of(scenario.name.begin(), scenario.name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
+      });
+      TB_USAGE_UNLESS(plain, where, ": '", scenario.name,
                       "' is not a name (letters, digits, '_' and '-'; it names the output folder)");
     } else if (setting.key == kDescriptionKey) {
       scenario.description = single();
