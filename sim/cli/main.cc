@@ -16,6 +16,7 @@
 #include "sim/cli/render_command.h"
 #include "sim/cli/retarget_command.h"
 #include "sim/cli/run_command.h"
+#include "sim/cli/test_command.h"
 #include "sim/cli/usage.h"
 
 namespace {
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   // One file per subcommand; each adds itself here.
   tb::cli::AddRetargetCommand(app);
   tb::cli::AddRunCommand(app);
+  tb::cli::AddTestCommand(app);  // after run: scenarios are checked against run's flags
   tb::cli::AddDeviceCommands(app);
   tb::cli::AddRecordingCommands(app);
   tb::cli::AddRenderCommand(app);

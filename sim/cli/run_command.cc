@@ -201,6 +201,9 @@ void AddRunCommand(CLI::App& app) {
                       "Task mode: 1/rad (0: position only)")
       ->capture_default_str()
       ->check(InRange(0, kMaxIkWeight));
+  command->add_option("--gripper-joint", options->loop.task.gripper_joint,
+                      "Task mode: the joint of the follower's gripper actuator (e.g. finger_joint1 on the Panda)")
+      ->capture_default_str();
   command->add_option("--gripper-input", options->gripper_input,
                       "Task mode: the action's gripper value: closedness ([0, 1]) or signed ([-1, 1])")
       ->capture_default_str();

@@ -15,9 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The keys of a scenario that are not flags.
-constexpr std::string_view kNameKey = "name", kDescriptionKey = "description", kPassKey = "pass";
-
 // Edit distance (insertions, deletions, substitutions), for "did you mean".
 std::size_t Distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -36,7 +33,8 @@ std::size_t Distance(std::string_view a, std::string_view b) {
 
 // Every key a scenario may hold: run's long flag names without "--", and the scenario's own keys.
 std::vector<std::string> ValidKeys(const CLI::App& run_command) {
-  std::vector<std::string> keys = {std::string(kNameKey), std::string(kDescriptionKey), std::string(kPassKey)};
+  std::vector<std::string> keys = {std::string(kScenarioNameKey), std::string(kScenarioDescriptionKey),
+                                   std::string(kScenarioPassKey), std::string(kScenarioExpectKey)};
   for (const CLI::Option* option : run_command.get_options()) {
     for (const std::string& name : option->get_lnames()) {
       if (name != "help") keys.push_back(name);
@@ -62,23 +60,27 @@ Scenario LoadScenario(std::string_view path_or_name, const CLI::App& run_command
         return Distance(setting.key, a) < Distance(setting.key, b);
       });
       throw UsageError(where + " is not a scenario key; did you mean '" + *closest + "'? (the keys are run's flags "
-                       "without '--', and name, description, pass)");
+                       "without '--', and name, description, pass, expect)");
     }
     const auto single = [&] {
       TB_USAGE_UNLESS(!setting.is_list && setting.block.empty() && setting.values.size() == 1, where,
                       ": expected one value");
       return setting.values.front();
     };
-    if (setting.key == kNameKey) {
+    if (setting.key == kScenarioNameKey) {
       scenario.name = single();
       const bool plain = !scenario.name.empty() && std::all_of(scenario.name.begin(), scenario.name.end(), [](char c) {
         return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
       });
       TB_USAGE_UNLESS(plain, where, ": '", scenario.name,
                       "' is not a name (letters, digits, '_' and '-'; it names the output folder)");
-    } else if (setting.key == kDescriptionKey) {
+    } else if (setting.key == kScenarioDescriptionKey) {
       scenario.description = single();
-    } else if (setting.key == kPassKey) {
+    } else if (setting.key == kScenarioExpectKey) {
+      const std::string expect = single();
+      TB_USAGE_UNLESS(expect == "pass" || expect == "fail", where, ": expected pass or fail, got '", expect, "'");
+      scenario.expect_failure = expect == "fail";
+    } else if (setting.key == kScenarioPassKey) {
       TB_USAGE_UNLESS(setting.block.empty(), where, ": expected a list of criteria, e.g. [\"stats.clamped_targets == 0\"]");
       for (const std::string& text : setting.values) {
         scenario.pass.push_back(ParseFlagValue(where, [&] { return loop::ParseCriterion(text); }));

@@ -1,7 +1,8 @@
 #pragma once
 
 // Scenario files: a `teleopbench run` written down. A scenario is a YAML mapping whose keys are run's flags without
-// the leading "--" (every flag has one), plus `name`, `description` and `pass` (the criteria, sim/loop/criteria.h):
+// the leading "--" (every flag has one), plus `name`, `description`, `pass` (the criteria, sim/loop/criteria.h) and
+// `expect` (pass or fail: what `teleopbench test` requires of the run; a suite asserts that a bad set-up fails):
 //
 //   name: so101_joint_mirror
 //   description: the real "bipu startled" recording through the joint mirror
@@ -31,6 +32,10 @@ class App;
 
 namespace tb::cli {
 
+/// The keys of a scenario that are not run's flags.
+inline constexpr std::string_view kScenarioNameKey = "name", kScenarioDescriptionKey = "description",
+                                  kScenarioPassKey = "pass", kScenarioExpectKey = "expect";
+
 /// The scenario `teleopbench run` runs when it is given none.
 inline constexpr std::string_view kDefaultScenario = "so101_joint_mirror";
 
@@ -40,6 +45,7 @@ struct Scenario {
   std::string description;  ///< `description`, or empty
   std::vector<pipeline::Setting> flags;  ///< the keys that are run's flags, paths resolved
   std::vector<loop::Criterion> pass;
+  bool expect_failure = false;  ///< `expect: fail`: the run must fail a criterion (for teleopbench test)
   std::string inline_pipeline;  ///< `pipeline` given as a mapping: its YAML text
 };
 

@@ -117,14 +117,25 @@ void ClosedLoop::ResolveGraphEnds() {
   leaf_ = graph_.FindLeafInput(config_.leader_node, config_.leader_input);
   action_id_ = graph_.FindOutput(config_.action_output);
   const retarget::GroupType& action_type = graph_.output(action_id_).type();
-  TB_THROW_UNLESS(action_type.size() == 1 && action_type.slot(0).kind() == retarget::SlotKind::kArray &&
-                      action_type.slot(0).dtype() == retarget::DType::kFloat32 && action_type.slot(0).shape().size() == 1,
+  // Joint mode also takes a group of named scalars (a JointRateLimiter's joint_targets): one per joint, the slot
+  // names as the labels.
+  const auto& slots = action_type.slots();
+  action_is_scalars_ = config_.action_mode == ActionMode::kJoint && !slots.empty() &&
+                       std::all_of(slots.begin(), slots.end(), [](const retarget::SlotType& slot) {
+                         return slot.kind() == retarget::SlotKind::kFloat;
+                       });
+  TB_THROW_UNLESS(action_is_scalars_ ||
+                      (action_type.size() == 1 && action_type.slot(0).kind() == retarget::SlotKind::kArray &&
+                       action_type.slot(0).dtype() == retarget::DType::kFloat32 &&
+                       action_type.slot(0).shape().size() == 1),
                   "ClosedLoop(): graph output '", config_.action_output, "' must be one 1-D float32 array (a ",
-                  "TensorReorderer's output), got ", action_type.Describe());
-  action_size_ = static_cast<std::size_t>(action_type.slot(0).num_elements());
+                  "TensorReorderer's output) or, in joint mode, a group of named scalars, got ", action_type.Describe());
+  action_size_ = action_is_scalars_ ? slots.size() : static_cast<std::size_t>(action_type.slot(0).num_elements());
 
   action_labels_ = config_.action_labels;
-  if (action_labels_.empty()) {
+  if (action_labels_.empty() && action_is_scalars_) {
+    for (const retarget::SlotType& slot : slots) action_labels_.push_back(slot.name());
+  } else if (action_labels_.empty()) {
     action_labels_ = graph_.output_node(action_id_).OutputElementLabels(graph_.output_port(action_id_));
   }
 
@@ -428,10 +439,15 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
   graph_.Compute(context);
 
   // 4. The graph -> actuator link, then the action adapter. Until the graph has seen the leader, its action is its
-  // reset value, not a command: the follower holds where it is.
-  if (graph_has_frame_) {
-    std::span<const float> action = graph_.output(action_id_).array<float>(0);
-    for (std::size_t i = 0; i < action.size(); ++i) action_values_[i] = static_cast<double>(action[i]);
+  // reset value, not a command, and an optional action that is absent is no command either: the follower holds.
+  const retarget::GroupBuffer& action = graph_.output(action_id_);
+  if (graph_has_frame_ && action.present()) {
+    if (action_is_scalars_) {
+      for (std::size_t i = 0; i < action_size_; ++i) action_values_[i] = action.float_at(i);
+    } else {
+      const std::span<const float> values = action.array<float>(0);
+      for (std::size_t i = 0; i < values.size(); ++i) action_values_[i] = static_cast<double>(values[i]);
+    }
     actuator_link_->Push(t_ns, action_values_);
   }
   if (actuator_link_->Pop(t_ns, applied_action_, action_valid_, sample_ns)) {

@@ -223,6 +223,7 @@ class ClosedLoop {
   retarget::GraphOutputId action_id_;
   std::vector<std::string> action_labels_;
   std::size_t action_size_ = 0;  // values in the action output
+  bool action_is_scalars_ = false;  // the action is a group of named scalars, not one array
   std::optional<sim::JointAction> joint_action_;
   std::optional<sim::TaskAction> task_action_;
   std::unique_ptr<sim::DifferentialIk> site_;  // the end-effector site's kinematics, for scoring (joint mode too)
