@@ -55,6 +55,11 @@ add_test(NAME scenario
 set_tests_properties(scenario PROPERTIES LABELS cli)
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install PROPERTIES LABELS cli)
+# The repository's scenario suite (tests/scenarios) through `teleopbench test --junit`, as CI runs it.
+add_test(NAME scenario_suite
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_command_test.sh $<TARGET_FILE:teleopbench>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(scenario_suite PROPERTIES LABELS "cli;scenarios")
 add_test(NAME run_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_smoke PROPERTIES LABELS cli)
