@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The README's main-job command: installs the dependencies, builds the Release teleopbench CLI (build/), and runs the
-# closed loop: the real SO-101 "startled" leader recording drives the MuJoCo follower, scored into out/.
+# default scenario (scenarios/so101_joint_mirror.yaml): the real SO-101 "startled" leader recording drives the
+# MuJoCo follower, scored, plotted and filmed into teleopbench-out/so101_joint_mirror/.
 #
 # Usage:
 #   scripts/run.sh                 the default job below
 #   scripts/run.sh ARGS...         runs `teleopbench ARGS...` instead, e.g.
 #                                  scripts/run.sh retarget --pipeline P --frames F --out O
 # With ARGS, relative paths in them are taken from the directory you ran the script in (as with any command);
-# the default job's paths are relative to the repository root.
+# the default job writes into the repository's teleopbench-out/.
 set -euo pipefail
 
 caller_dir=$PWD
@@ -35,17 +36,13 @@ teleopbench=$repo/build/sim/teleopbench
 
 default_job=0
 if [ $# -eq 0 ]; then
-  # The default job: the closed loop. A real, hand-made SO-101 leader recording drives the MuJoCo follower through
-  # the joint-mirror pipeline; the run is scored into out/so101_bipu_startled/{report.json,timeseries.csv} and
-  # filmed offscreen (OSMesa) with the ghost leader and the HUD into video.mp4 beside them.
+  # The default job: `teleopbench run` with no scenario runs the default one, so101_joint_mirror. A real, hand-made
+  # SO-101 leader recording drives the MuJoCo follower through the joint-mirror pipeline; the run is scored into
+  # teleopbench-out/so101_joint_mirror/{report.json,timeseries.csv}, plotted, and filmed offscreen (OSMesa) with the
+  # ghost leader and the HUD into video.mp4 beside them.
   default_job=1
   out=""
-  set -- run \
-    --stream recordings/so101_bipu_startled.csv \
-    --duration 10 \
-    --video \
-    --plots \
-    --out out/so101_bipu_startled
+  set -- run
 else
   cd "$caller_dir"
   # Find --out in the caller's arguments so we can show the result too; without it, the CLI's stdout is the result.
@@ -71,9 +68,11 @@ echo "+ build/sim/teleopbench $*"
 
 if [ "$default_job" -eq 1 ]; then
   banner "result"
-  echo "report: $(realpath out/so101_bipu_startled/report.json)"
-  echo "series: $(realpath out/so101_bipu_startled/timeseries.csv) ($(($(wc -l <out/so101_bipu_startled/timeseries.csv) - 1)) ticks)"
-  echo "video:  $(realpath out/so101_bipu_startled/video.mp4) ($(stat -c %s out/so101_bipu_startled/video.mp4) bytes)"
+  result=teleopbench-out/so101_joint_mirror
+  echo "report: $(realpath $result/report.json)"
+  echo "series: $(realpath $result/timeseries.csv) ($(($(wc -l <$result/timeseries.csv) - 1)) ticks)"
+  echo "video:  $(realpath $result/video.mp4) ($(stat -c %s $result/video.mp4) bytes)"
+  echo "page:   $(realpath $result/report.html)"
 elif [ -n "$out" ]; then
   banner "result"
   echo "actions written to: $(realpath "$out") ($(wc -l <"$out") lines)"

@@ -55,6 +55,35 @@ assert sorted(c.get("name") for c in suite.iter("testcase")) == ["miscalibrated_
 assert suite.get("tests") == "2" and suite.get("failures") == "0", suite.attrib
 PY
 
+# scripts/slurm_scenarios.sh, with a stand-in sbatch that runs each job at once (array tasks one by one): the shards'
+# commands and the merge are the script's own.
+mkdir -p "$work/fakebin" "$work/small"
+cat >"$work/fakebin/sbatch" <<'SH'
+#!/usr/bin/env bash
+array="" wrap=""
+for arg in "$@"; do
+  case $arg in --array=*) array=${arg#--array=} ;; --wrap=*) wrap=${arg#--wrap=} ;; esac
+done
+if [[ -n $array ]]; then
+  for ((i = ${array%-*}; i <= ${array#*-}; ++i)); do SLURM_ARRAY_TASK_ID=$i bash -c "$wrap" >/dev/null 2>&1 || true; done
+  echo 101
+else
+  bash -c "$wrap" >/dev/null 2>&1
+  echo 102
+fi
+SH
+chmod +x "$work/fakebin/sbatch"
+for name in one two three; do
+  printf 'stream: synthetic:upstream\nduration: 0.5\npass:\n  - stats.clamped_targets == 0\n' >"$work/small/$name.yaml"
+done
+PATH="$work/fakebin:$PATH" TELEOPBENCH=$bin bash "$src/scripts/slurm_scenarios.sh" "$work/small" 2 "$work/slurm" \
+  >/dev/null || fail "slurm_scenarios.sh failed"
+python3 - "$work/slurm/scenarios.xml" <<'PY' || fail "the Slurm shards' merged report is wrong"
+import sys, xml.etree.ElementTree as ET
+suite = ET.parse(sys.argv[1]).getroot().find("testsuite")
+assert sorted(c.get("name") for c in suite.iter("testcase")) == ["one", "three", "two"], suite.attrib
+PY
+
 # A failing scenario fails the suite (exit 3); the JUnit failure names the metric and both numbers.
 mkdir "$work/bad"
 printf 'stream: synthetic:upstream\nduration: 1\npass:\n  - scores.aggregate_command_vs_follower.error.rmse < 1e-9\n' \
