@@ -17,6 +17,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
+find_package(NLopt 2.7 REQUIRED)
 
 # Warnings live on an INTERFACE target that our own targets link PRIVATE (ruckig style).
 add_library(tb_warnings INTERFACE)

@@ -8,6 +8,8 @@ packages=(
   cmake ninja-build g++ clang pkg-config git
   # core libraries
   libeigen3-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liburdfdom-dev
+  # teleopbench tune: NLopt's optimisers (BOBYQA, Nelder-Mead, CRS2, MLSL)
+  libnlopt-cxx-dev
   # MuJoCo follower (libqhull-dev is needed for Debian's mujoco CMake target to generate)
   libmujoco-dev libqhull-dev
   # offscreen rendering: OSMesa (the default), EGL surfaceless (needs Mesa's DRI drivers), PNG through stb

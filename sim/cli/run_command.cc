@@ -13,6 +13,7 @@
 #include <string>
 
 #include "retarget/core/error.h"
+#include "retarget/pipeline/parameter_file.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "retarget/core/atomic_file.h"
 #include "sim/cli/render_command.h"
@@ -45,6 +46,48 @@ constexpr double kMaxPoseValue = 1e3;
 constexpr double kMaxWorkspaceScale = 100.0;
 constexpr double kMaxIkWeight = 1e6;
 constexpr double kMaxIkIterations = 10'000;
+
+// --params NODE=FILE, then --set NODE.PARAM=VALUE.
+void ApplyParameters(const RunOptions& options, retarget::Graph& graph) {
+  const auto parameters_of = [&](std::string_view flag, const std::string& item, const std::string& node) {
+    retarget::ParameterState* state =
+        ParseFlagValue(internal::Concat("teleopbench run: ", flag, " '", item, "'"),
+                       [&] { return graph.FindNode(node).parameter_state(); });
+    TB_USAGE_UNLESS(state != nullptr, "teleopbench run: ", flag, " '", item, "': node '", node,
+                    "' has no live-tunable parameters");
+    return state;
+  };
+  for (const std::string& item : options.parameter_files) {
+    const std::size_t eq = item.find('=');
+    TB_USAGE_UNLESS(eq != std::string::npos && eq > 0 && eq + 1 < item.size(), "teleopbench run: --params '", item,
+                    "': expected NODE=FILE");
+    retarget::ParameterState* state = parameters_of("--params", item, item.substr(0, eq));
+    ParseFlagValue("teleopbench run: --params", [&] { pipeline::LoadParameterFile(*state, item.substr(eq + 1)); });
+  }
+  for (const std::string& item : options.set_parameters) {
+    const std::size_t dot = item.find('.');
+    const std::size_t eq = item.find('=');
+    TB_USAGE_UNLESS(dot != std::string::npos && dot > 0 && eq != std::string::npos && eq > dot + 1,
+                    "teleopbench run: --set '", item, "': expected NODE.PARAM=VALUE");
+    retarget::ParameterState* state = parameters_of("--set", item, item.substr(0, dot));
+    const std::string name = item.substr(dot + 1, eq - dot - 1);
+    const std::string text = item.substr(eq + 1);
+    retarget::ParameterValue value;
+    if (text == "true" || text == "false") {
+      value = text == "true";
+    } else {
+      const std::vector<std::pair<std::string, double>> number =
+          ParseJointValues({name + "=" + text}, "teleopbench run: --set", "leader_joints.offset.elbow_flex=0.1");
+      value = number.front().second;
+    }
+    ParseFlagValue("teleopbench run: --set '" + item + "'", [&] { state->Set(name, value); });
+  }
+  // In effect now (this is the thread that will compute the graph), so that the follower's placement at the leader,
+  // which maps the leader through the pipeline's live affine before the first frame, sees the values too.
+  for (std::size_t n = 0; n < graph.num_nodes(); ++n) {
+    if (retarget::ParameterState* state = graph.FindNode(graph.node(n).name()).parameter_state()) state->Sync();
+  }
+}
 
 std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {
   const StreamSpec spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
@@ -207,6 +250,12 @@ void AddRunCommand(CLI::App& app) {
   command->add_option("--gripper-input", options->gripper_input,
                       "Task mode: the action's gripper value: closedness ([0, 1]) or signed ([-1, 1])")
       ->capture_default_str();
+  command->add_option("--set", options->set_parameters,
+                      "NODE.PARAM=VALUE: set a live-tunable pipeline parameter before the run (repeatable), e.g. "
+                      "leader_joints.offset.elbow_flex=0.1");
+  command->add_option("--params", options->parameter_files,
+                      "NODE=FILE: load a parameter file (JSON {name: value}, as tune's best.json) into node NODE");
+  command->add_flag("--quiet", options->quiet, "Print no summary (errors and criteria failures still exit non-zero)");
   command->add_flag("--ghost", options->loop.pose_ghost, "Pose the scene's ghost leader from the leader's joints");
   command->add_flag("--strict", options->strict,
                     "Refuse an MCAP recording that was cut short (default: use the part kept, with a warning)");
@@ -288,6 +337,7 @@ void RunClosedLoop(RunOptions options) {
   retarget::Graph graph = options.pipeline.empty()
                               ? pipeline::ParsePipeline(options.inline_pipeline, options.pipeline_source)
                               : pipeline::LoadPipelineFile(options.pipeline);
+  ApplyParameters(options, graph);
   std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
   options.loop.leader_description = "--stream '" + options.stream + "'";
   loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
@@ -319,14 +369,14 @@ void RunClosedLoop(RunOptions options) {
   // Last: the page embeds the plots and links the video written above.
   loop::WriteRunHtml(out.temporary(), description, closed_loop, scores, outputs.report_json);
   out.Commit();
-  std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
+  if (!options.quiet) std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
   const loop::ClosedLoopStats& stats = closed_loop.stats();
   std::string captured;
   if (options.plots) captured += ", plot_*.png";
   if (options.video) captured += ", video.mp4";
   if (options.frames) captured += ", frame_*.png";
   if (capture) captured += " (" + std::to_string(capture->frames()) + " frames)";
-  std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s: report.json, "
+  if (!options.quiet) std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s: report.json, "
                        "timeseries.csv, report.html%s\n",
                static_cast<long long>(stats.ticks), stats.wall_time_s,
                stats.wall_time_s > 0 ? static_cast<double>(stats.ticks) / stats.wall_time_s : 0.0,
@@ -334,7 +384,7 @@ void RunClosedLoop(RunOptions options) {
   if (outputs.criteria.empty()) return;
   std::size_t failed = 0;
   for (const loop::CriterionResult& result : outputs.criteria) {
-    std::printf("%s  %s\n", result.passed ? "pass" : "FAIL", result.verdict.c_str());
+    if (!options.quiet) std::printf("%s  %s\n", result.passed ? "pass" : "FAIL", result.verdict.c_str());
     failed += result.passed ? 0 : 1;
   }
   if (failed > 0) {

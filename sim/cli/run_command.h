@@ -45,6 +45,11 @@ struct RunOptions {
   std::string gl = "osmesa";
   bool no_hud = false;
   bool no_ghost = false;  ///< capture without the ghost leader (it is posed by default when capturing)
+  /// "NODE.PARAM=VALUE": a live-tunable parameter of the pipeline, set before the run (a number or true/false).
+  std::vector<std::string> set_parameters;
+  /// "NODE=FILE": a ParameterState file (retarget/pipeline/parameter_file.h) loaded into the node before the run.
+  std::vector<std::string> parameter_files;
+  bool quiet = false;  ///< no summary on stdout (teleopbench tune runs many)
   std::vector<std::string> device_offsets;  ///< "joint=rad"
   std::vector<std::string> actuator_offsets;
   std::vector<double> x_fl;                 ///< task mode: leader base in follower base, [x y z qx qy qz qw]
