@@ -152,7 +152,7 @@ loop::CaptureConfig MakeCaptureConfig(const RunOptions& options) {
 }
 
 void AddFaultOptions(CLI::App* command, const std::string& prefix, loop::FaultConfig& faults,
-                     std::vector<std::string>& offsets, const std::string& where) {
+                     std::vector<std::string>& offsets, std::vector<std::string>& scales, const std::string& where) {
   command->add_option("--" + prefix + "-delay", faults.delay_s, "Fixed latency " + where + " (s)")
       ->check(InRange(0, kMaxLatencyS));
   command->add_option("--" + prefix + "-jitter", faults.jitter_s, "Extra latency, uniform in [0, J] " + where + " (s)")
@@ -167,6 +167,8 @@ void AddFaultOptions(CLI::App* command, const std::string& prefix, loop::FaultCo
   command->add_option("--" + prefix + "-noise", faults.noise_stddev, "Gaussian noise std-dev " + where + " (rad)")
       ->check(InRange(0, kMaxNoiseStddev));
   command->add_option("--" + prefix + "-offset", offsets, "JOINT=RAD: a constant offset " + where + " (repeatable)");
+  command->add_option("--" + prefix + "-scale", scales,
+                      "JOINT=GAIN: multiply the joint's values " + where + " (before the offset; repeatable)");
   command->add_option("--" + prefix + "-flip", faults.sign_flips, "JOINT: invert its sign " + where + " (repeatable)");
 }
 
@@ -218,9 +220,10 @@ void AddRunCommand(CLI::App& app) {
                    "control period, so that sim time stays the clock")
       ->capture_default_str()
       ->check(InRange(0, kMaxSubsteps));
-  AddFaultOptions(command, "device", options->loop.device_faults, options->device_offsets,
+  AddFaultOptions(command, "device", options->loop.device_faults, options->device_offsets, options->device_scales,
                   "between the device and the graph");
   AddFaultOptions(command, "actuator", options->loop.actuator_faults, options->actuator_offsets,
+                  options->actuator_scales,
                   "between the graph and the actuators");
   command->add_option("--seed", options->loop.device_faults.seed, "Seed of the fault injection")
       ->capture_default_str()
@@ -306,6 +309,10 @@ void RunClosedLoop(RunOptions options) {
   if (options.out.empty()) options.out = "teleopbench-out/" + options.name;
   options.loop.device_faults.offsets = ParseJointValues(options.device_offsets, "teleopbench run: --device-offset", "elbow_flex=0.1");
   options.loop.actuator_faults.offsets = ParseJointValues(options.actuator_offsets, "teleopbench run: --actuator-offset", "elbow_flex=0.1");
+  options.loop.device_faults.scales =
+      ParseJointValues(options.device_scales, "teleopbench run: --device-scale", "elbow_flex=0.9");
+  options.loop.actuator_faults.scales =
+      ParseJointValues(options.actuator_scales, "teleopbench run: --actuator-scale", "elbow_flex=0.9");
   options.loop.actuator_faults.seed = options.loop.device_faults.seed + 1;  // independent streams, one seed
   if (!options.x_fl.empty()) {
     std::copy(options.x_fl.begin(), options.x_fl.end(), options.loop.task.X_FL.begin());

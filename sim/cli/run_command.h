@@ -52,6 +52,8 @@ struct RunOptions {
   bool quiet = false;  ///< no summary on stdout (teleopbench tune runs many)
   std::vector<std::string> device_offsets;  ///< "joint=rad"
   std::vector<std::string> actuator_offsets;
+  std::vector<std::string> device_scales;  ///< "joint=gain"
+  std::vector<std::string> actuator_scales;
   std::vector<double> x_fl;                 ///< task mode: leader base in follower base, [x y z qx qy qz qw]
   /// The settle window, s; unset: 0 with --initial-pose leader, kSettleWindowAwayFromLeaderS otherwise.
   std::optional<double> score_from_s;

@@ -27,7 +27,7 @@ std::int64_t SecondsToNs(double seconds) { return static_cast<std::int64_t>(std:
 
 bool FaultConfig::any() const {
   return delay_s > 0 || jitter_s > 0 || dropout_probability > 0 || burst_probability > 0 || noise_stddev > 0 ||
-         !offsets.empty() || !sign_flips.empty();
+         !offsets.empty() || !scales.empty() || !sign_flips.empty();
 }
 
 void FaultConfig::Validate() const {
@@ -42,12 +42,16 @@ void FaultConfig::Validate() const {
   for (const auto& [channel, offset] : offsets) {
     TB_THROW_UNLESS(std::isfinite(offset), "FaultConfig: offset of '", channel, "' is not finite");
   }
+  for (const auto& [channel, scale] : scales) {
+    TB_THROW_UNLESS(std::isfinite(scale), "FaultConfig: scale of '", channel, "' is not finite");
+  }
 }
 
 FaultyLink::FaultyLink(FaultConfig config, std::vector<std::string> channels, std::size_t capacity)
     : config_(std::move(config)),
       channels_(std::move(channels)),
       offsets_(channels_.size(), 0.0),
+      scales_(channels_.size(), 1.0),
       signs_(channels_.size(), 1.0),
       ring_(std::max<std::size_t>(capacity, 1)),
       rng_(config_.seed),
@@ -60,6 +64,7 @@ FaultyLink::FaultyLink(FaultConfig config, std::vector<std::string> channels, st
     return static_cast<std::size_t>(it - channels_.begin());
   };
   for (const auto& [channel, offset] : config_.offsets) offsets_[index_of(channel, "an offset")] += offset;
+  for (const auto& [channel, scale] : config_.scales) scales_[index_of(channel, "a scale")] *= scale;
   for (const std::string& channel : config_.sign_flips) signs_[index_of(channel, "a sign flip")] = -1.0;
   for (Sample& sample : ring_) {
     sample.values.assign(channels_.size(), 0.0);
@@ -108,7 +113,7 @@ void FaultyLink::Push(std::int64_t t_ns, std::span<const double> values, std::sp
   for (std::size_t i = 0; i < channels_.size(); ++i) {
     const double n = config_.noise_stddev > 0.0 ? config_.noise_stddev * noise(noise_rng_) : 0.0;
     if (slot != nullptr) {
-      slot->values[i] = signs_[i] * values[i] + offsets_[i] + n;
+      slot->values[i] = signs_[i] * scales_[i] * values[i] + offsets_[i] + n;
       slot->valid[i] = valid.empty() ? 1 : valid[i];
     }
   }

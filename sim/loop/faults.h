@@ -25,7 +25,9 @@ struct FaultConfig {
   double burst_probability = 0.0;      ///< each sample starts a burst of losses with this probability
   int burst_length = 0;                ///< samples lost per burst (including the one that starts it)
   double noise_stddev = 0.0;           ///< Gaussian noise added to every value (rad or m)
+  /// A mis-calibration: each value becomes sign · scale · value + offset (then noise).
   std::vector<std::pair<std::string, double>> offsets;  ///< channel -> constant offset added (rad or m)
+  std::vector<std::pair<std::string, double>> scales;   ///< channel -> gain (a wrong servo calibration's span)
   std::vector<std::string> sign_flips;                  ///< channels whose sign is inverted
   std::uint64_t seed = 1;
 
@@ -72,6 +74,7 @@ class FaultyLink {
   FaultConfig config_;
   std::vector<std::string> channels_;
   std::vector<double> offsets_;   // per channel
+  std::vector<double> scales_;    // per channel
   std::vector<double> signs_;     // per channel: +1 or -1
   std::vector<Sample> ring_;
   std::size_t head_ = 0;  // oldest in flight

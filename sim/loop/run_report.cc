@@ -81,6 +81,8 @@ json ToJson(const scoring::RunScores& scores) {
 json ToJson(const FaultConfig& f) {
   json offsets = json::object();
   for (const auto& [joint, offset] : f.offsets) offsets[joint] = offset;
+  json scales = json::object();
+  for (const auto& [joint, scale] : f.scales) scales[joint] = scale;
   return {{"delay_s", f.delay_s},
           {"jitter_s", f.jitter_s},
           {"dropout_probability", f.dropout_probability},
@@ -88,6 +90,7 @@ json ToJson(const FaultConfig& f) {
           {"burst_length", f.burst_length},
           {"noise_stddev", f.noise_stddev},
           {"offsets", offsets},
+          {"scales", scales},
           {"sign_flips", f.sign_flips},
           {"seed", f.seed}};
 }

@@ -114,6 +114,22 @@ TEST(FaultyLinkTest, OffsetAndSignFlipActOnTheirChannelOnly) {
   EXPECT_NEAR(out[1], 0.8, 1e-15);
 }
 
+// A mis-calibration applies scale first, then sign and offset: sign * scale * value + offset.
+TEST(FaultyLinkTest, ScaleActsBeforeTheOffsetOnItsChannelOnly) {
+  FaultyLink link({.offsets = {{"a", 0.2}}, .scales = {{"a", 0.9}, {"c", 2.0}}, .sign_flips = {"c"}}, {"a", "b", "c"}, 4);
+  const std::vector<double> in{0.5, 0.5, 0.5};
+  std::vector<double> out(3);
+  std::vector<std::uint8_t> valid(3);
+  std::int64_t t = 0;
+  link.Push(0, in);
+  ASSERT_TRUE(link.Pop(0, out, valid, t));
+  EXPECT_NEAR(out[0], 0.9 * 0.5 + 0.2, 1e-15);
+  EXPECT_NEAR(out[1], 0.5, kExact);
+  EXPECT_NEAR(out[2], -1.0, kExact);
+  EXPECT_THROW(FaultyLink({.scales = {{"z", 2.0}}}, {"a"}, 4), tb::Error);
+  EXPECT_THROW(FaultyLink({.scales = {{"a", std::nan("")}}}, {"a"}, 4), tb::Error);
+}
+
 TEST(FaultyLinkTest, NoiseHasItsStandardDeviation) {
   FaultyLink link({.noise_stddev = 0.01, .seed = 5}, {"a"}, 4);
   std::vector<double> out(1);
