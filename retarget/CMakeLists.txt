@@ -19,6 +19,7 @@ add_library(tb_retarget
   graph/tensor_types.cc
   nodes/joint_state_retargeter.cc
   nodes/joint_state_source.cc
+  nodes/joint_lead_compensator.cc
   nodes/rate_limiters.cc
   nodes/so101_pipelines.cc
   nodes/tensor_reorderer.cc

@@ -6,6 +6,7 @@
 #include "retarget/graph/standard_groups.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/joint_state_source.h"
+#include "retarget/nodes/joint_lead_compensator.h"
 #include "retarget/nodes/rate_limiters.h"
 #include "retarget/nodes/tensor_reorderer.h"
 #include "retarget/nodes/value_input.h"
@@ -123,6 +124,16 @@ std::unique_ptr<Node> MakeEePoseRateLimiter(const std::string& id, ConfigReader&
   return std::make_unique<retarget::EePoseRateLimiter>(id, std::move(limits));
 }
 
+std::unique_ptr<Node> MakeJointLeadCompensator(const std::string& id, ConfigReader& config) {
+  config.ExpectKeys({"joint_names", "lead_s", "velocity_cutoff_hz", "max_hold_s"});
+  std::vector<std::string> joint_names = config.GetStringList("joint_names");
+  retarget::JointLeadCompensatorConfig settings;
+  settings.lead_s = config.GetOptionalDouble("lead_s").value_or(settings.lead_s);
+  settings.velocity_cutoff_hz = config.GetOptionalDouble("velocity_cutoff_hz").value_or(settings.velocity_cutoff_hz);
+  settings.max_hold_s = config.GetOptionalDouble("max_hold_s").value_or(settings.max_hold_s);
+  return std::make_unique<retarget::JointLeadCompensator>(id, std::move(joint_names), settings);
+}
+
 std::unique_ptr<Node> MakeJointRateLimiter(const std::string& id, ConfigReader& config) {
   config.ExpectKeys({"joint_names", "max_joint_velocity", "joint_velocity_overrides", "nominal_dt", "max_dt", "min_dt",
                      "reject_joint_velocity", "max_consecutive_rejections"});
@@ -172,6 +183,7 @@ void RegisterBuiltInKinds(NodeRegistry& registry) {
   registry.Register(std::string(retarget::ValueInput::kKind), &MakeValueInput);
   registry.Register(std::string(retarget::EePoseRateLimiter::kKind), &MakeEePoseRateLimiter);
   registry.Register(std::string(retarget::JointRateLimiter::kKind), &MakeJointRateLimiter);
+  registry.Register(std::string(retarget::JointLeadCompensator::kKind), &MakeJointLeadCompensator);
 }
 
 }  // namespace tb::pipeline
