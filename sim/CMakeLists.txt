@@ -15,6 +15,7 @@ add_library(tb_cli
   cli/retarget_command.cc
   cli/run_command.cc
   cli/scenario.cc
+  cli/self_process.cc
   cli/stream_spec.cc
   cli/test_command.cc
   cli/usage.cc

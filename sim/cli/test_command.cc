@@ -1,10 +1,7 @@
 #include "sim/cli/test_command.h"
 
-#include <fcntl.h>
 #include <fnmatch.h>
-#include <spawn.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
@@ -23,9 +20,8 @@
 #include "retarget/core/error.h"
 #include "retarget/core/read_file.h"
 #include "sim/cli/scenario.h"
+#include "sim/cli/self_process.h"
 #include "sim/cli/usage.h"
-
-extern char** environ;
 
 namespace tb::cli {
 namespace {
@@ -105,31 +101,11 @@ std::vector<Case> SelectCases(const TestOptions& options, const CLI::App& run_co
   return cases;
 }
 
-std::string SelfExecutable() {
-  std::error_code error;
-  const fs::path self = fs::read_symlink("/proc/self/exe", error);
-  TB_THROW_UNLESS(!error, "test: cannot find this program (/proc/self/exe): ", error.message());
-  return self.string();
-}
-
 // Starts `teleopbench run CASE --out DIR/NAME` with its stdout and stderr in DIR/NAME.log.
-pid_t Start(const std::string& self, const Case& test, const fs::path& out) {
-  const std::string log = (out / (test.name + ".log")).string();
-  const std::string folder = (out / test.name).string();
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  std::vector<std::string> args = {"teleopbench", "run", test.path, "--out", folder};
-  std::vector<char*> argv;
-  for (std::string& arg : args) argv.push_back(arg.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawned = ::posix_spawn(&pid, self.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  TB_THROW_UNLESS(spawned == 0, "test: cannot start '", self, " run ", test.path, "': ", std::strerror(spawned));
-  return pid;
+pid_t Start(const Case& test, const fs::path& out) {
+  const fs::path log = out / (test.name + ".log");
+  fs::remove(log);  // the log of this run only
+  return StartSelf({"run", test.path, "--out", (out / test.name).string()}, log);
 }
 
 // The last line of the run's log that says what went wrong (its error), or a fallback.
@@ -282,13 +258,12 @@ void RunTests(const TestOptions& options, const CLI::App& run_command) {
   fs::create_directories(out, error);
   TB_THROW_UNLESS(!error, "test: cannot create --out '", options.out, "': ", error.message());
 
-  const std::string self = SelfExecutable();
   const auto suite_start = Clock::now();
   std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;  // pid -> case, start
   std::size_t next = 0, done = 0;
   while (done < cases.size()) {
     while (next < cases.size() && static_cast<int>(running.size()) < options.jobs) {
-      running[Start(self, cases[next], out)] = {next, Clock::now()};
+      running[Start(cases[next], out)] = {next, Clock::now()};
       ++next;
     }
     int status = 0;
@@ -301,7 +276,7 @@ void RunTests(const TestOptions& options, const CLI::App& run_command) {
     if (found == running.end()) continue;  // not one of ours
     Case& test = cases[found->second.first];
     test.wall_s = std::chrono::duration<double>(Clock::now() - found->second.second).count();
-    test.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    test.exit_code = ExitCodeOf(status);
     running.erase(found);
     Judge(test, out);
     ++done;
