@@ -18,11 +18,12 @@ add_library(tb_cli
   cli/self_process.cc
   cli/stream_spec.cc
   cli/test_command.cc
+  cli/tune_command.cc
   cli/usage.cc
 )
 add_library(tb::cli ALIAS tb_cli)
 target_link_libraries(tb_cli PUBLIC tb::pipeline tb::loop tb::render tb::mcap tb::replay tb::feetech CLI11::CLI11
-                             PRIVATE nlohmann_json::nlohmann_json)
+                             PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt)
 # Where the bundled data is (cli/data_files.h): the install's share/teleopbench relative to the installed binary,
 # and this source tree for a binary run from the build tree.
 file(RELATIVE_PATH tb_data_dir_from_bin "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/teleopbench")

@@ -17,6 +17,7 @@
 #include "sim/cli/retarget_command.h"
 #include "sim/cli/run_command.h"
 #include "sim/cli/test_command.h"
+#include "sim/cli/tune_command.h"
 #include "sim/cli/usage.h"
 
 namespace {
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
   tb::cli::AddRetargetCommand(app);
   tb::cli::AddRunCommand(app);
   tb::cli::AddTestCommand(app);  // after run: scenarios are checked against run's flags
+  tb::cli::AddTuneCommand(app);
   tb::cli::AddDeviceCommands(app);
   tb::cli::AddRecordingCommands(app);
   tb::cli::AddRenderCommand(app);

@@ -82,8 +82,7 @@ void ApplyParameters(const RunOptions& options, retarget::Graph& graph) {
     }
     ParseFlagValue("teleopbench run: --set '" + item + "'", [&] { state->Set(name, value); });
   }
-  // In effect now (this is the thread that will compute the graph), so that the follower's placement at the leader,
-  // which maps the leader through the pipeline's live affine before the first frame, sees the values too.
+  // In effect now, before the first frame (this is the thread that will compute the graph).
   for (std::size_t n = 0; n < graph.num_nodes(); ++n) {
     if (retarget::ParameterState* state = graph.FindNode(graph.node(n).name()).parameter_state()) state->Sync();
   }
@@ -344,10 +343,12 @@ void RunClosedLoop(RunOptions options) {
   retarget::Graph graph = options.pipeline.empty()
                               ? pipeline::ParsePipeline(options.inline_pipeline, options.pipeline_source)
                               : pipeline::LoadPipelineFile(options.pipeline);
-  ApplyParameters(options, graph);
   std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
   options.loop.leader_description = "--stream '" + options.stream + "'";
   loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
+  // After the loop has taken the leader references from the pipeline as loaded: --set and --params change the
+  // command, never the truth the follower is scored against (so tuning cannot move its own target).
+  ApplyParameters(options, graph);
 
   // Every output goes into a temporary folder beside --out, swapped in whole at the end (or removed).
   PendingDirectory out(options.out, "teleopbench run: --out");
