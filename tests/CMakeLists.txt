@@ -60,6 +60,9 @@ add_test(NAME scenario_suite
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_command_test.sh $<TARGET_FILE:teleopbench>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(scenario_suite PROPERTIES LABELS "cli;scenarios")
+# teleopbench tune against sim (label tune: about 40 s; longer under the sanitizers).
+add_test(NAME tune COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tune_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tune PROPERTIES LABELS "cli;tune")
 add_test(NAME run_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_smoke PROPERTIES LABELS cli)

@@ -105,10 +105,16 @@ void ApplyScenario(const Scenario& scenario, CLI::App& run_command) {
   for (const pipeline::Setting& setting : scenario.flags) {
     CLI::Option* option = run_command.get_option_no_throw("--" + setting.key);
     TB_DEMAND(option != nullptr);  // LoadScenario checked the key against the same command
-    if (option->count() > 0) continue;  // the command line overrides the file
+    // The command line overrides the file, except for the parameter settings, which add up: the file's first, then
+    // the command line's (a later value of one parameter wins), so `tune --param` keeps the scenario's other --set.
+    const bool accumulates = setting.key == "set" || setting.key == "params";
+    if (option->count() > 0 && !accumulates) continue;
     const std::string where = scenario.path + ":" + std::to_string(setting.line) + ": key '" + setting.key + "'";
     try {  // the CLI is a catch site: CLI11's validation message gains the file, line and key
+      const std::vector<std::string> given = option->results();
+      option->clear();
       option->add_result(setting.values);
+      if (!given.empty()) option->add_result(given);
       option->run_callback();
     } catch (const CLI::Error& error) {
       throw UsageError(where + ": " + error.what());

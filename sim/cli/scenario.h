@@ -13,7 +13,8 @@
 //   pass:
 //     - scores.aggregate_command_vs_follower.error.rmse < 0.01
 //
-// A flag given on the command line overrides the file's key. Paths (scene, pipeline, stream) are relative to the
+// A flag given on the command line overrides the file's key; `set` and `params` (pipeline parameters) add up, the
+// file's first, then the command line's. Paths (scene, pipeline, stream) are relative to the
 // scenario's folder; `out` is relative to the working directory, as on the command line. `pipeline` may also be the
 // pipeline itself, inline (a mapping). An unknown key is refused with the closest valid key; every error names the
 // file, the line and the key.
