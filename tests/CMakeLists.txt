@@ -20,6 +20,7 @@ tb_add_test(retarget_tests
     retarget/joint_state_retargeter_test.cc
     retarget/joint_state_source_test.cc
     retarget/parameter_state_test.cc
+    retarget/joint_lead_compensator_test.cc
     retarget/rate_limiter_test.cc
     retarget/standard_groups_test.cc
     retarget/tensor_reorderer_test.cc

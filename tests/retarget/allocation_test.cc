@@ -9,6 +9,7 @@
 #include "retarget/graph/parameter_state.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/joint_state_source.h"
+#include "retarget/nodes/joint_lead_compensator.h"
 #include "retarget/nodes/rate_limiters.h"
 #include "retarget/nodes/so101_pipelines.h"
 #include "tests/support/counting_allocator.h"
@@ -64,6 +65,32 @@ TEST(AllocationTest, ApplyingATunedParameterDoesNotAllocate) {
   }
 }
 
+// The joint mirror with a JointLeadCompensator behind it (its velocity filter, held inputs, resets).
+TEST(AllocationTest, JointLeadCompensatorDoesNotAllocate) {
+  const std::vector<std::string>& joints = So101JointNames();
+  GraphBuilder builder;
+  NodeHandle source = builder.Add<JointStateSource>("leader", JointStateSourceConfig{"so101_leader", joints});
+  NodeHandle mirror = builder.Add<JointStateRetargeter>("leader_joints", JointStateRetargeterMode::kJoint,
+                                                        JointStateRetargeterConfig{.device_joints = joints});
+  mirror.Connect({{"joints", source.Output("joints")}});
+  NodeHandle lead = builder.Add<JointLeadCompensator>("lead", joints, JointLeadCompensatorConfig{.lead_s = 0.05});
+  lead.Connect({{"joint_targets", mirror.Output("joint_targets")}});
+  Graph graph = std::move(builder).Build(OutputCombiner({{"joints", lead.Output("joint_targets")}}));
+  const LeafInputId device = graph.FindLeafInput("leader", "deviceio_joint_state");
+  ComputeContext context{GraphTime{0, 0}, false, ExecutionState::kRunning};
+  FillSo101Frame(graph.leaf_input(device).mutable_joint_state(0), 0.0);
+  graph.Compute(context);
+  const long allocations = CountAllocations([&] {
+    for (int f = 0; f < kFrames; ++f) {
+      if (f % 3 == 0) FillSo101Frame(graph.leaf_input(device).mutable_joint_state(0), 0.001 * f);  // 1 in 3 new
+      context.graph_time.sim_time_ns += 10'000'000;
+      context.reset = (f % 250 == 0);
+      graph.Compute(context);
+    }
+  });
+  EXPECT_EQ(allocations, 0);
+}
+
 // ee_pose mode (URDF forward kinematics, clutch) behind both rate limiters, through engage, pause, re-engage,
 // dropped frames and resets.
 TEST(AllocationTest, EePosePipelineWithRateLimitersDoesNotAllocate) {
@@ -85,6 +112,7 @@ TEST(AllocationTest, EePosePipelineWithRateLimitersDoesNotAllocate) {
   harness.Connect({{"ee_pose", ee.Output("ee_pose")}});
   NodeHandle joint_harness = builder.Add<JointRateLimiter>("joint_harness", joints, limits);
   joint_harness.Connect({{"joint_targets", source.Output("joints")}});
+
   Graph graph = std::move(builder).Build(OutputCombiner({{"ee_pose", harness.Output("ee_pose")},
                                                          {"gripper", ee.Output("gripper_command")},
                                                          {"joints", joint_harness.Output("joint_targets")}}));
