@@ -64,6 +64,9 @@ set_tests_properties(scenario_suite PROPERTIES LABELS "cli;scenarios")
 # teleopbench tune against sim (label tune: about 40 s; longer under the sanitizers).
 add_test(NAME tune COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tune_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(tune PROPERTIES LABELS "cli;tune")
+# run --realtime on the emulated SO-101 bus with live parameter changes (about 5 s of wall clock).
+add_test(NAME realtime COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/realtime_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(realtime PROPERTIES LABELS "cli;devices")
 add_test(NAME run_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_smoke PROPERTIES LABELS cli)

@@ -19,6 +19,7 @@
 #include "sim/cli/render_command.h"
 #include "sim/cli/stream_spec.h"
 #include "sim/cli/data_files.h"
+#include "sim/cli/live_parameters.h"
 #include "sim/cli/scenario.h"
 #include "sim/cli/usage.h"
 #include "sim/loop/capture.h"
@@ -90,10 +91,10 @@ void ApplyParameters(const RunOptions& options, retarget::Graph& graph) {
 
 std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {
   const StreamSpec spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
-  TB_USAGE_UNLESS(spec.kind != StreamKind::kSo101 && spec.kind != StreamKind::kEmulated, "teleopbench run: --stream '",
-                  options.stream, "': run steps in sim time, faster than real time, and a live device cannot keep ",
-                  "up; record it first (teleopbench record --device ", options.stream,
-                  " --out REC.mcap) and run the recording");
+  TB_USAGE_UNLESS(options.loop.realtime || (spec.kind != StreamKind::kSo101 && spec.kind != StreamKind::kEmulated),
+                  "teleopbench run: --stream '", options.stream,
+                  "': a live device needs --realtime (without it, run steps in sim time, faster than real time); or "
+                  "record it first (teleopbench record --device ", options.stream, " --out REC.mcap) and run that");
   StreamOptions stream;
   stream.gripper_scale = options.gripper_scale;
   stream.strict = options.strict;
@@ -257,6 +258,12 @@ void AddRunCommand(CLI::App& app) {
                       "leader_joints.offset.elbow_flex=0.1");
   command->add_option("--params", options->parameter_files,
                       "NODE=FILE: load a parameter file (JSON {name: value}, as tune's best.json) into node NODE");
+  command->add_flag("--realtime", options->loop.realtime,
+                    "Pace the loop on the wall clock (a live SO-101 or the emulated bus); missed deadlines are counted");
+  command->add_flag("--stdin-params", options->stdin_parameters,
+                    "With --realtime: apply 'set NODE.PARAM VALUE' lines from stdin at the next frame");
+  command->add_option("--watch-params", options->watched_parameter_files,
+                      "NODE=FILE, with --realtime: load the parameter file into NODE whenever it changes");
   command->add_flag("--quiet", options->quiet, "Print no summary (errors and criteria failures still exit non-zero)");
   command->add_flag("--ghost", options->loop.pose_ghost, "Pose the scene's ghost leader from the leader's joints");
   command->add_flag("--strict", options->strict,
@@ -349,6 +356,18 @@ void RunClosedLoop(RunOptions options) {
   // After the loop has taken the leader references from the pipeline as loaded: --set and --params change the
   // command, never the truth the follower is scored against (so tuning cannot move its own target).
   ApplyParameters(options, graph);
+  TB_USAGE_UNLESS(options.loop.realtime || (!options.stdin_parameters && options.watched_parameter_files.empty()),
+                  "teleopbench run: --stdin-params and --watch-params need --realtime (a run in sim time is over "
+                  "before a change could arrive)");
+  std::vector<LiveParameters::WatchedFile> watched;
+  for (const std::string& item : options.watched_parameter_files) {
+    const std::size_t eq = item.find('=');
+    TB_USAGE_UNLESS(eq != std::string::npos && eq > 0 && eq + 1 < item.size(), "teleopbench run: --watch-params '",
+                    item, "': expected NODE=FILE");
+    watched.push_back({item.substr(0, eq), item.substr(eq + 1)});
+  }
+  std::optional<LiveParameters> live;
+  if (options.stdin_parameters || !watched.empty()) live.emplace(graph, options.stdin_parameters, std::move(watched));
 
   // Every output goes into a temporary folder beside --out, swapped in whole at the end (or removed).
   PendingDirectory out(options.out, "teleopbench run: --out");
@@ -365,6 +384,7 @@ void RunClosedLoop(RunOptions options) {
     closed_loop.SetObserver(&*progress);
   }
   closed_loop.Run();
+  const std::vector<loop::ParameterChange> changes = live ? live->Stop() : std::vector<loop::ParameterChange>{};
   const scoring::RunScores scores = closed_loop.ComputeScores();
   const loop::RunDescription description = {{"scenario", options.name},
                                              {"scene", options.scene},
@@ -372,7 +392,7 @@ void RunClosedLoop(RunOptions options) {
                                              {"stream", options.stream},
                                              {"pipeline", options.pipeline.empty() ? options.pipeline_source
                                                                                    : options.pipeline}};
-  const loop::RunOutputs outputs = loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores, options.pass);
+  const loop::RunOutputs outputs = loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores, options.pass, changes);
   if (options.plots) loop::WriteRunPlots(out.temporary(), closed_loop, scores);
   // Last: the page embeds the plots and links the video written above.
   loop::WriteRunHtml(out.temporary(), description, closed_loop, scores, outputs.report_json);

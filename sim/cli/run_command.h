@@ -50,6 +50,10 @@ struct RunOptions {
   /// "NODE=FILE": a ParameterState file (retarget/pipeline/parameter_file.h) loaded into the node before the run.
   std::vector<std::string> parameter_files;
   bool quiet = false;  ///< no summary on stdout (teleopbench tune runs many)
+  /// Live changes during a realtime run: `set NODE.PARAM VALUE` lines on stdin, and watched "NODE=FILE" parameter
+  /// files (live_parameters.h).
+  bool stdin_parameters = false;
+  std::vector<std::string> watched_parameter_files;
   std::vector<std::string> device_offsets;  ///< "joint=rad"
   std::vector<std::string> actuator_offsets;
   std::vector<std::string> device_scales;  ///< "joint=gain"

@@ -242,6 +242,12 @@ class Tuner {
       nlopt_set_lower_bounds(opt, lower.data());
       nlopt_set_upper_bounds(opt, upper.data());
       nlopt_set_maxeval(opt, budget);
+      if (algorithm == NLOPT_GN_CRS2_LM) {
+        // CRS2 evaluates its whole initial population (10 (n + 1) by default) whatever maxeval says: keep it within
+        // the budget, so that --budget is the number of evaluations.
+        nlopt_set_population(opt, static_cast<unsigned>(std::clamp(budget / 2, static_cast<int>(n) + 2,
+                                                                   10 * static_cast<int>(n + 1))));
+      }
       nlopt_set_xtol_abs(opt, xtol.data());
       nlopt_opt local = nullptr;
       if (algorithm == NLOPT_G_MLSL_LDS) {
@@ -368,10 +374,12 @@ void RunTune(const TuneOptions& options, const CLI::App& run_command) {
                   options.objective, "; see ", (out.temporary() / "before.log").string());
 
   std::vector<Evaluation> evaluations;
+  const auto search_start = Clock::now();
   {
     const StopOnSignals stop;
     evaluations = tuner.Run();
   }
+  const double search_wall_s = std::chrono::duration<double>(Clock::now() - search_start).count();
   const bool stopped = g_stop_requested.load();
   const auto best = std::min_element(evaluations.begin(), evaluations.end(), [](const Evaluation& a, const Evaluation& b) {
     return a.objective < b.objective;  // ties: the first in (worker, index) order
@@ -408,7 +416,9 @@ void RunTune(const TuneOptions& options, const CLI::App& run_command) {
   summary << "{\n  \"scenario\": \"" << scenario.path << "\",\n  \"objective\": \"" << options.objective
           << "\",\n  \"method\": \"" << options.method << "\",\n  \"budget\": " << options.budget
           << ",\n  \"workers\": " << options.workers << ",\n  \"seed\": " << options.seed
-          << ",\n  \"evaluations\": " << evaluations.size() << ",\n  \"stopped\": " << (stopped ? "true" : "false")
+          << ",\n  \"evaluations\": " << evaluations.size() << ",\n  \"search_wall_s\": " << search_wall_s
+          << ",\n  \"evaluations_per_s\": " << static_cast<double>(evaluations.size()) / search_wall_s
+          << ",\n  \"stopped\": " << (stopped ? "true" : "false")
           << ",\n  \"before\": " << Number(*before) << ",\n  \"after\": " << (after ? Number(*after) : "null")
           << ",\n  \"best\": {";
   for (std::size_t i = 0; i < parameters.size(); ++i) {

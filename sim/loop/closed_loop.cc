@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 #include <cmath>
 
 #include "retarget/core/error.h"
@@ -360,6 +361,16 @@ void ClosedLoop::Run() {
   for (std::int64_t k = 0; k < ticks; ++k) {
     Tick(k * period_ns_);
     if (observer_ != nullptr) observer_->OnTick(*this, data_, (k + 1) * period_ns_);
+    if (config_.realtime) {
+      const auto deadline = wall_start + std::chrono::nanoseconds((k + 1) * period_ns_);
+      const auto now = std::chrono::steady_clock::now();
+      if (now > deadline) {
+        ++stats_.missed_deadlines;
+        stats_.max_lateness_s = std::max(stats_.max_lateness_s, std::chrono::duration<double>(now - deadline).count());
+      } else {
+        std::this_thread::sleep_until(deadline);
+      }
+    }
   }
   if (observer_ != nullptr) observer_->OnRunEnd(*this);
   stats_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -68,6 +68,10 @@ struct ClosedLoopConfig {
   /// Pose the scene's ghost leader (if it has one) from the leader's joints, for a video overlay. Off by default:
   /// nothing renders it yet, and it costs about 1% of a tick.
   bool pose_ghost = false;
+  /// Pace the ticks on the wall clock (tick k ends no earlier than k + 1 periods after the start), for a live
+  /// leader; a tick that ends after its deadline is counted (ClosedLoopStats::missed_deadlines). Off: as fast as
+  /// the machine goes, sim time only.
+  bool realtime = false;
   /// Joints left out of the aggregate (scored per joint): the gripper, whose range and speed are not the arm's.
   std::vector<std::string> unaggregated_joints = {"gripper"};
   /// Where the follower starts: "leader" (joint mode: every scored joint at the leader's first valid sample mapped
@@ -118,6 +122,8 @@ struct ClosedLoopStats {
   double ik_max_orientation_error_rad = 0.0;
   std::array<std::int64_t, sim::kNumWarningKinds> mujoco_warnings{};
   double wall_time_s = 0.0;              ///< not deterministic: for speed reports only
+  std::int64_t missed_deadlines = 0;     ///< realtime: ticks that ended after their wall-clock deadline
+  double max_lateness_s = 0.0;           ///< realtime: the latest of them, s past the deadline
 };
 
 /// What happened in one tick, as bits (timeseries.csv's `events` column, the plots' marks).

@@ -134,6 +134,8 @@ json StatsToJson(const ClosedLoopStats& s) {
           {"clamped_targets", s.clamped_targets},
           {"limit_excess", limits},
           {"world_contact_ticks", s.world_contact_ticks},
+          {"missed_deadlines", s.missed_deadlines},
+          {"max_lateness_ms", s.max_lateness_s * 1e3},
           {"non_finite_targets", s.non_finite_targets},
           {"ik_not_converged", s.ik_not_converged},
           {"ik_max_position_error_m", s.ik_max_position_error_m},
@@ -203,7 +205,8 @@ std::string LagCell(const scoring::LagEstimate& lag) {
 
 RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
                            const ClosedLoop& loop, const scoring::RunScores& scores,
-                           std::span<const Criterion> criteria) {
+                           std::span<const Criterion> criteria,
+                           std::span<const ParameterChange> parameter_changes) {
   const ClosedLoopConfig& config = loop.config();
   json report;
   report["versions"] = {{"teleopbench", TB_VERSION}, {"mujoco", sim::MujocoVersion()}};
@@ -226,6 +229,17 @@ RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDesc
                            {"ticks_per_second", loop.stats().wall_time_s > 0
                                                     ? static_cast<double>(loop.stats().ticks) / loop.stats().wall_time_s
                                                     : 0.0}};
+  if (!parameter_changes.empty()) {
+    json changes = json::array();
+    for (const ParameterChange& change : parameter_changes) {
+      changes.push_back({{"t_s", change.t_s},
+                         {"source", change.source},
+                         {"change", change.change},
+                         {"applied", change.applied},
+                         {"error", change.error}});
+    }
+    report["parameter_changes"] = std::move(changes);
+  }
   RunOutputs outputs;
   if (!criteria.empty()) {
     // Evaluated on the report as it is written, so that a criterion's path is the path a reader sees.

@@ -36,6 +36,15 @@ bool IsRunOutputName(std::string_view name);
 /// messages. @throws std::exception naming the folder and the first foreign entry otherwise.
 void CheckRunOutputFolder(const std::filesystem::path& directory, std::string_view flag);
 
+/// A live parameter change during a realtime run (the CLI's --stdin-params, --watch-params), for the report.
+struct ParameterChange {
+  double t_s = 0.0;     ///< wall time since the run started
+  std::string source;   ///< "stdin" or the watched file
+  std::string change;   ///< "NODE.PARAM=VALUE", or "NODE <- FILE"
+  bool applied = false;
+  std::string error;    ///< why it was refused
+};
+
 /// What WriteRunOutputs wrote: report.json's text (for report.html) and the verdict of each pass criterion.
 struct RunOutputs {
   std::string report_json;
@@ -50,7 +59,8 @@ struct RunOutputs {
 /// verdict; "passed": all of them). @throws std::exception naming the file on I/O failure.
 RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
                            const ClosedLoop& loop, const scoring::RunScores& scores,
-                           std::span<const Criterion> criteria = {});
+                           std::span<const Criterion> criteria = {},
+                           std::span<const ParameterChange> parameter_changes = {});
 
 /// The summary table: per joint RMSE / MAE / max / p95 (mrad), lag (ms, with its correlation), and the aggregate,
 /// end-effector and fault lines.

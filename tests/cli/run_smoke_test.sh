@@ -128,7 +128,7 @@ expect_error missing_trace 1 nope.csv --duration 2 --stream nope.csv --out "$wor
 expect_error bad_offset 2 --device-offset --duration 2 --device-offset bogus --out "$work/bad_offset"
 expect_error txt_stream 2 "--stream 'trace.txt': not a stream; expected" --duration 2 --stream trace.txt \
   --out "$work/txt_stream"
-expect_error live_stream 2 "a live device cannot keep up; record it first" --duration 2 --stream emulated \
+expect_error live_stream 2 "a live device needs --realtime" --duration 2 --stream emulated \
   --out "$work/live_stream"
 expect_error bad_pose 2 "--initial-pose: initial pose 'sofa' is not one of [leader, zero, home, rest]" --duration 2 \
   --initial-pose sofa --out "$work/bad_pose"

@@ -350,7 +350,8 @@ TEST(PipelineFileTest, ValueInputConfigs) {
 
 TEST(PipelineFileTest, UnknownKind) {
   ExpectPipelineError("nodes:\n  - id: x\n    kind: Foo\noutputs: {a: [x, y]}\n",
-                      "pipe.yaml:3: node 'x': unknown kind 'Foo'; the kinds are [EePoseRateLimiter, JointRateLimiter, "
+                      "pipe.yaml:3: node 'x': unknown kind 'Foo'; the kinds are [EePoseRateLimiter, JointLeadCompensator, "
+                      "JointRateLimiter, "
                       "JointStateRetargeter, "
                       "JointStateSource, TensorReorderer, ValueInput]");
 }
@@ -526,7 +527,8 @@ TEST(NodeRegistryTest, FactoryMustUseTheId) {
 
 TEST(NodeRegistryTest, GlobalHasTheBuiltInKinds) {
   EXPECT_THAT(NodeRegistry::Global().Kinds(),
-              testing::ElementsAre("EePoseRateLimiter", "JointRateLimiter", "JointStateRetargeter", "JointStateSource",
+              testing::ElementsAre("EePoseRateLimiter", "JointLeadCompensator", "JointRateLimiter", "JointStateRetargeter",
+                                   "JointStateSource",
                                    "TensorReorderer", "ValueInput"));
   EXPECT_NE(NodeRegistry::Global().Find("ValueInput"), nullptr);
   EXPECT_EQ(NodeRegistry::Global().Find("Nope"), nullptr);

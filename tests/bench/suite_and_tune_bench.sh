@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Process-level figures that Google Benchmark cannot take, measured in one run on this machine (quote the ratios):
+#   1. tuning evaluations per second with 1 and 2 workers (teleopbench tune; target ratio >= 1.8 on 2 cores),
+#   2. the wall time of the repository's scenario suite with --jobs 2 (target under 60 s),
+#   3. the peak RSS of the default run (teleopbench run: the bundled recording, video and plots; target <= 150 MB).
+#
+#   bash tests/bench/suite_and_tune_bench.sh [teleopbench binary] [repetitions]
+set -euo pipefail
+
+src=$(dirname "$(dirname "$(dirname "$(realpath "${BASH_SOURCE[0]}")")")")
+bin=$(realpath "${1:-$src/build/sim/teleopbench}")
+repetitions=${2:-3}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+seconds() { python3 -c 'import sys, time; print(f"{time.time():.3f}")'; }
+
+# 1. Evaluations per second, alternating 1 and 2 workers so that both see the same machine.
+budget=24
+for ((r = 1; r <= repetitions; ++r)); do
+  for workers in 1 2; do
+    "$bin" tune "$src/tests/tune/latency_80ms.yaml" --param lead.lead_s=0:0.2 --method crs2 --budget $budget \
+      --workers $workers --out "tune$workers" >/dev/null 2>&1
+    # The search alone (tune.json's search_wall_s), not the before/ and after/ runs around it.
+    python3 -c "import json; t = json.load(open('tune$workers/tune.json')); \
+print(f'tune workers=$workers: {t[\"evaluations\"]} evaluations in {t[\"search_wall_s\"]:.2f} s: \
+{t[\"evaluations_per_s\"]:.2f} evaluations/s')"
+  done
+done
+
+# 2. The scenario suite.
+for ((r = 1; r <= repetitions; ++r)); do
+  start=$(seconds)
+  "$bin" test "$src/tests/scenarios" --jobs 2 --out suite >/dev/null 2>&1
+  end=$(seconds)
+  python3 -c "print(f'scenario suite (--jobs 2): {$end - $start:.1f} s wall')"
+done
+
+# 3. The default run's peak resident memory (GNU time's maximum resident set size, kB).
+for ((r = 1; r <= repetitions; ++r)); do
+  /usr/bin/time -f '%M' -o rss.txt "$bin" run --out default >/dev/null 2>&1
+  echo "default run (video, plots): peak RSS $(($(cat rss.txt) / 1024)) MB"
+done
