@@ -85,7 +85,8 @@ std::string ResolveDataPath(std::string_view text, DataKind kind, const fs::path
 
 std::string ResolveStreamPath(const std::string& text, std::string_view flag, const fs::path& base) {
   const StreamSpec spec = ParseStreamSpec(text, flag);
-  if (!spec.is_file()) return text;
+  const bool names_a_file = spec.is_file() || (spec.kind == StreamKind::kEmulated && !spec.path.empty());
+  if (!names_a_file) return text;
   const std::size_t at = text.find(spec.path);
   // The kind only matters for built-in names, which a file spec never is (it has an extension).
   const std::string resolved = ResolveDataPath(spec.path, DataKind::kScenario, base);

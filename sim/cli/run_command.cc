@@ -95,7 +95,12 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
                   "teleopbench run: --stream '", options.stream,
                   "': a live device needs --realtime (without it, run steps in sim time, faster than real time); or "
                   "record it first (teleopbench record --device ", options.stream, " --out REC.mcap) and run that");
+  TB_USAGE_UNLESS(spec.kind == StreamKind::kEmulated || (options.bus_drop == 0 && options.bus_corrupt == 0),
+                  "teleopbench run: --bus-drop and --bus-corrupt act on the emulated bus: use --stream emulated");
   StreamOptions stream;
+  stream.bus_faults.drop_probability = options.bus_drop;
+  stream.bus_faults.corrupt_probability = options.bus_corrupt;
+  stream.bus_faults.seed = static_cast<std::uint32_t>(options.loop.device_faults.seed);
   stream.gripper_scale = options.gripper_scale;
   stream.strict = options.strict;
   stream.profile.duration_s = options.loop.duration_s;
@@ -260,6 +265,12 @@ void AddRunCommand(CLI::App& app) {
                       "NODE=FILE: load a parameter file (JSON {name: value}, as tune's best.json) into node NODE");
   command->add_flag("--realtime", options->loop.realtime,
                     "Pace the loop on the wall clock (a live SO-101 or the emulated bus); missed deadlines are counted");
+  command->add_option("--bus-drop", options->bus_drop,
+                      "--stream emulated: probability a servo reply is lost on the bus (seeded by --seed)")
+      ->check(InRange(0, 1));
+  command->add_option("--bus-corrupt", options->bus_corrupt,
+                      "--stream emulated: probability a servo reply has a bad checksum (seeded by --seed)")
+      ->check(InRange(0, 1));
   command->add_flag("--stdin-params", options->stdin_parameters,
                     "With --realtime: apply 'set NODE.PARAM VALUE' lines from stdin at the next frame");
   command->add_option("--watch-params", options->watched_parameter_files,

@@ -53,8 +53,9 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
     need_argument("a serial port");
     spec.kind = StreamKind::kSo101;
     spec.path = std::string(argument);
-  } else if (text == "emulated") {
+  } else if (text == "emulated" || kind == "emulated") {
     spec.kind = StreamKind::kEmulated;
+    spec.path = std::string(argument);  // a CSV recording the bus's servos replay; empty: the synthetic leader
   } else if (EndsWith(text, ".csv")) {
     spec.kind = StreamKind::kCsv;
     spec.path = std::string(text);
@@ -94,6 +95,9 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
     case StreamKind::kEmulated: {
       // The real driver reading an in-process emulator over a pty: six servos following upstream's synthetic leader.
       feetech::EmulatedSo101LeaderConfig config;
+      config.bus.faults = options.bus_faults;
+      // The servos replay the recording as read from its file: the gripper in LeRobot percent, as on the wire.
+      if (!spec.path.empty()) config.bus.trace = devices::LoadCsvTrace(spec.path);
       if (!options.calibration.empty()) config.leader.calibration = feetech::LoadCalibrationFile(options.calibration);
       return std::make_unique<feetech::EmulatedSo101Leader>(config);
     }

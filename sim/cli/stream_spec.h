@@ -6,7 +6,8 @@
 //   csv:FILE              a CSV joint trace
 //   mcap:FILE[#TOPIC]     an MCAP joint trace (the topic: the only */joint_state one unless given)
 //   so101:PORT            the SO-101 leader on a serial port
-//   emulated              the real SO-101 driver on an in-process emulated bus (a pseudo-terminal)
+//   emulated[:FILE.csv]   the real SO-101 driver on an in-process emulated bus (a pseudo-terminal) whose servos
+//                         follow upstream's synthetic leader, or replay a CSV recording
 //   FILE.csv | FILE.mcap  a bare path, its extension saying which
 //
 // Anything else is an error naming the flag and this syntax: a file with another extension is not guessed at.
@@ -18,6 +19,7 @@
 
 #include "devices/leader_device.h"
 #include "devices/profile_leader.h"
+#include "devices/feetech/emulated_bus.h"
 #include "devices/replay/joint_trace.h"
 
 namespace tb::cli {
@@ -35,7 +37,7 @@ struct StreamSpec {
 
 /// The syntax above, for messages and help.
 inline constexpr std::string_view kStreamSyntax =
-    "synthetic[:upstream|step|chirp|sweep], csv:FILE, mcap:FILE[#TOPIC], so101:PORT, emulated, or FILE.csv / "
+    "synthetic[:upstream|step|chirp|sweep], csv:FILE, mcap:FILE[#TOPIC], so101:PORT, emulated[:FILE.csv], or FILE.csv / "
     "FILE.mcap";
 
 /// Parses `text`. @throws std::exception naming `flag` and the syntax when it is none of the forms above.
@@ -47,6 +49,7 @@ struct StreamOptions {
   std::string calibration;             ///< so101, emulated: a LeRobot calibration JSON, or empty
   devices::ProfileLeaderConfig profile;  ///< synthetic: the rate, duration and centre (the profile is the spec's)
   bool strict = false;                 ///< mcap: a file cut short is an error (otherwise: a warning on stderr)
+  feetech::EmulatedFaults bus_faults;  ///< emulated: the bus's seeded reply faults
 };
 
 /// Prints one warning line on stderr if `trace` was recovered from a file cut short.
