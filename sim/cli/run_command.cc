@@ -193,6 +193,8 @@ void AddRunCommand(CLI::App& app) {
                    std::string("Gain preset of the scene (scenes/so101_follower.xml: ") + kBundledScenePresets +
                        "; see scenes/README.md; \"\" for the file's own gains)")
       ->capture_default_str();
+  command->add_option("--kp", options->kp, "Stiffness of every position actuator, N·m/rad (overrides the preset's)")
+      ->check(InRange(0, 1e6, /*min_open=*/true));
   command
       ->add_option("--stream", options->stream,
                    std::string("Leader stream: ") + std::string(kStreamSyntax) + " (a recording, not a live device)")
@@ -356,7 +358,7 @@ void RunClosedLoop(RunOptions options) {
   options.loop.pose_ghost = options.loop.pose_ghost || (capturing && !options.no_ghost);
   if (capture_config && options.loop.pose_ghost) capture_config->render.extra_geom_groups = {sim::kGhostGeomGroup};
 
-  const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset});
+  const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset, options.kp});
   ParseFlagValue("teleopbench run: --initial-pose", [&] { loop::CheckInitialPose(options.loop.initial_pose, model); });
   retarget::Graph graph = options.pipeline.empty()
                               ? pipeline::ParsePipeline(options.inline_pipeline, options.pipeline_source)
@@ -397,12 +399,13 @@ void RunClosedLoop(RunOptions options) {
   closed_loop.Run();
   const std::vector<loop::ParameterChange> changes = live ? live->Stop() : std::vector<loop::ParameterChange>{};
   const scoring::RunScores scores = closed_loop.ComputeScores();
-  const loop::RunDescription description = {{"scenario", options.name},
+  loop::RunDescription description = {{"scenario", options.name},
                                              {"scene", options.scene},
                                              {"preset", options.preset},
                                              {"stream", options.stream},
                                              {"pipeline", options.pipeline.empty() ? options.pipeline_source
                                                                                    : options.pipeline}};
+  if (options.kp) description["kp"] = internal::Concat(*options.kp);
   const loop::RunOutputs outputs = loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores, options.pass, changes);
   if (options.plots) loop::WriteRunPlots(out.temporary(), closed_loop, scores);
   // Last: the page embeds the plots and links the video written above.

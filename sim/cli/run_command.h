@@ -22,6 +22,7 @@ struct RunOptions {
   std::string scenario;
   std::string scene = "so101_follower";  ///< a scene file, or a built-in name (data_files.h)
   std::string preset = "kp998_kv";  ///< the faithful STS3215 (kv inside the force-limited actuator)
+  std::optional<double> kp;         ///< overrides the preset's stiffness (N·m/rad), e.g. to tune it
   /// "synthetic:<profile>" (upstream, step, chirp, sweep) or a trace file (.csv or .mcap).
   std::string stream = "synthetic:upstream";
   double gripper_scale = 0.01;  ///< CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)

@@ -133,6 +133,7 @@ Model Model::FromFile(const std::string& path, const LoadOptions& options) {
   TB_THROW_UNLESS(raw != nullptr, "sim::Model::FromFile(): MuJoCo cannot load '", path, "': ", OneLine(error));
   Model model(std::unique_ptr<mjModel_, Deleter>(raw), path, OneLine(error));
   if (!options.gain_preset.empty()) model.ApplyGainPreset(options.gain_preset);
+  if (options.kp) model.ApplyKp(*options.kp);
   return model;
 }
 
@@ -161,6 +162,7 @@ Model Model::FromString(const std::string& xml, const std::string& source_name, 
                   OneLine(error));
   Model model(std::unique_ptr<mjModel_, Deleter>(raw), source_name, OneLine(error));
   if (!options.gain_preset.empty()) model.ApplyGainPreset(options.gain_preset);
+  if (options.kp) model.ApplyKp(*options.kp);
   return model;
 }
 
@@ -248,6 +250,16 @@ void Model::ApplyGainPreset(const std::string& name) {
   mj_setConst(m, scratch);
   mj_deleteData(scratch);
   gain_preset_ = name;
+}
+
+void Model::ApplyKp(double kp) {
+  TB_THROW_UNLESS(std::isfinite(kp) && kp > 0, "sim::Model: '", source_, "': kp must be > 0 and finite, got ", kp);
+  mjModel* m = model_.get();
+  for (int a = 0; a < m->nu; ++a) {
+    if (!internal::IsJointPositionActuator(m, a)) continue;
+    m->actuator_gainprm[a * mjNGAIN] = kp;
+    m->actuator_biasprm[a * mjNBIAS + 1] = -kp;
+  }
 }
 
 int Model::nq() const { return model_->nq; }

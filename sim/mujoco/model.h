@@ -78,6 +78,9 @@ struct LoadOptions {
   /// When set, every position actuator gets that kp and force range, and every joint driven by one gets that
   /// damping, armature and frictionloss. Empty: the gains the file compiles with.
   std::string gain_preset;
+  /// Overrides the stiffness kp (N·m/rad) of every position actuator after the preset (its kv, force limit and
+  /// joint terms stay): a scenario-level parameter `teleopbench tune` can search. Empty: the preset's or file's kp.
+  std::optional<double> kp;
 };
 
 /// An immutable MuJoCo model loaded from MJCF or URDF. Move-only.
@@ -138,6 +141,7 @@ class Model {
   };
   Model(std::unique_ptr<mjModel_, Deleter> model, std::string source, std::string load_warning);
   void ApplyGainPreset(const std::string& name);
+  void ApplyKp(double kp);
 
   std::unique_ptr<mjModel_, Deleter> model_;
   std::string source_;

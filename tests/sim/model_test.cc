@@ -103,6 +103,21 @@ TEST_F(ModelTest, GainPresetsRewriteActuatorsAndJoints) {
                   ::testing::AllOf(HasSubstr("kp9000"), HasSubstr("kp998"), HasSubstr("kp17.8"))));
 }
 
+// LoadOptions::kp overrides the preset's stiffness only: its kv and force limit stay.
+TEST_F(ModelTest, AKpOverrideChangesTheStiffnessOnly) {
+  const Model tuned = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998_kv", .kp = 12.5});
+  const Model preset = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998_kv"});
+  const mjModel* m = tuned.raw();
+  for (int a = 0; a < m->nu; ++a) {
+    EXPECT_EQ(m->actuator_gainprm[a * mjNGAIN], 12.5) << "actuator " << a;
+    EXPECT_EQ(m->actuator_biasprm[a * mjNBIAS + 1], -12.5) << "actuator " << a;
+    EXPECT_EQ(m->actuator_biasprm[a * mjNBIAS + 2], preset.raw()->actuator_biasprm[a * mjNBIAS + 2]);
+    EXPECT_EQ(m->actuator_forcerange[2 * a + 1], preset.raw()->actuator_forcerange[2 * a + 1]);
+  }
+  EXPECT_THAT([] { (void)Model::FromFile(Repo(testing::kSo101Scene), {.kp = -1.0}); },
+              ::testing::ThrowsMessage<tb::Error>(HasSubstr("kp must be > 0 and finite, got -1")));
+}
+
 TEST_F(ModelTest, FindIdRejectsUnknownTypes) {
   const Model model = Model::FromFile(Repo(testing::kSo101Scene));
   EXPECT_TRUE(model.FindId("site", "ee").has_value());
