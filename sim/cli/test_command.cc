@@ -22,6 +22,7 @@
 #include "sim/cli/scenario.h"
 #include "sim/cli/self_process.h"
 #include "sim/cli/usage.h"
+#include "sim/loop/run_html.h"
 
 namespace tb::cli {
 namespace {
@@ -150,20 +151,6 @@ void Judge(Case& test, const fs::path& out) {
   }
 }
 
-std::string XmlEscape(std::string_view text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 std::string Seconds(double s) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.3f", s);
@@ -176,14 +163,14 @@ std::string JunitXml(const std::vector<Case>& cases, double wall_s) {
   xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n<testsuite name=\"teleopbench\" tests=\""
       << cases.size() << "\" failures=\"" << failures << "\" errors=\"0\" time=\"" << Seconds(wall_s) << "\">\n";
   for (const Case& test : cases) {
-    xml << "  <testcase classname=\"teleopbench.scenarios\" name=\"" << XmlEscape(test.name) << "\" file=\""
-        << XmlEscape(test.path) << "\" time=\"" << Seconds(test.wall_s) << "\">\n    <properties>\n";
+    xml << "  <testcase classname=\"teleopbench.scenarios\" name=\"" << loop::EscapeMarkup(test.name) << "\" file=\""
+        << loop::EscapeMarkup(test.path) << "\" time=\"" << Seconds(test.wall_s) << "\">\n    <properties>\n";
     xml << "      <property name=\"expect\" value=\"" << (test.expect_failure ? "fail" : "pass") << "\"/>\n";
     for (const auto& [criterion, verdict] : test.properties) {
-      xml << "      <property name=\"" << XmlEscape(criterion) << "\" value=\"" << XmlEscape(verdict) << "\"/>\n";
+      xml << "      <property name=\"" << loop::EscapeMarkup(criterion) << "\" value=\"" << loop::EscapeMarkup(verdict) << "\"/>\n";
     }
     xml << "    </properties>\n";
-    if (!test.passed) xml << "    <failure message=\"" << XmlEscape(test.message) << "\"/>\n";
+    if (!test.passed) xml << "    <failure message=\"" << loop::EscapeMarkup(test.message) << "\"/>\n";
     xml << "  </testcase>\n";
   }
   xml << "</testsuite>\n</testsuites>\n";

@@ -11,21 +11,6 @@
 namespace tb::loop {
 namespace {
 
-std::string Escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 // RFC 4648 base64, for the plots embedded as data: URIs.
 std::string Base64(const std::vector<std::uint8_t>& bytes) {
   constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -55,18 +40,33 @@ video { max-width: 100%; background: #000; }
 
 }  // namespace
 
+std::string EscapeMarkup(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
 void WriteRunHtml(const std::filesystem::path& directory, const RunDescription& description, const ClosedLoop& loop,
                   const scoring::RunScores& scores, std::string_view report_json) {
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>teleopbench run</title>\n"
        << "<style>" << kStyle << "</style>\n</head>\n<body>\n<h1>teleopbench run</h1>\n<table class=\"run\">\n";
   for (const auto& [key, value] : description) {
-    html << "<tr><td>" << Escape(key) << "</td><td><code>" << Escape(value) << "</code></td></tr>\n";
+    html << "<tr><td>" << EscapeMarkup(key) << "</td><td><code>" << EscapeMarkup(value) << "</code></td></tr>\n";
   }
   html << "<tr><td>duration</td><td>" << loop.config().duration_s << " s at " << loop.config().control_rate_hz
        << " Hz</td></tr>\n</table>\n";
 
-  html << "<h2>Summary</h2>\n<pre id=\"summary\">" << Escape(FormatSummary(loop, scores)) << "</pre>\n";
+  html << "<h2>Summary</h2>\n<pre id=\"summary\">" << EscapeMarkup(FormatSummary(loop, scores)) << "</pre>\n";
 
   const std::filesystem::path video = directory / "video.mp4";
   if (std::filesystem::exists(video)) {
@@ -86,12 +86,12 @@ void WriteRunHtml(const std::filesystem::path& directory, const RunDescription& 
     if (!std::filesystem::exists(plot)) continue;
     if (!plots_heading) html << "<h2>Plots</h2>\n";
     plots_heading = true;
-    html << "<img alt=\"" << Escape(name) << "\" src=\"data:image/png;base64,"
+    html << "<img alt=\"" << EscapeMarkup(name) << "\" src=\"data:image/png;base64,"
          << Base64(ReadRegularFileBytes(plot, kMaxTraceFileBytes, "WriteRunHtml()", "plot")) << "\">\n";
   }
 
   html << "<h2>report.json</h2>\n<pre id=\"report\">"
-       << Escape(report_json)
+       << EscapeMarkup(report_json)
        << "</pre>\n</body>\n</html>\n";
   WriteFileAtomically(directory / kRunHtmlFile, html.str(), "WriteRunHtml()");
 }

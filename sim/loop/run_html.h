@@ -16,6 +16,9 @@ namespace tb::loop {
 
 inline constexpr std::string_view kRunHtmlFile = "report.html";
 
+/// `text` with & < > " as entities: safe inside HTML and XML text and attribute values.
+std::string EscapeMarkup(std::string_view text);
+
 /// Writes DIR/report.html from the run, its report.json text (WriteRunOutputs) and the files already in
 /// `directory` (the plots and video.mp4 when there). @throws std::exception naming the file on I/O failure.
 void WriteRunHtml(const std::filesystem::path& directory, const RunDescription& description, const ClosedLoop& loop,
