@@ -169,6 +169,8 @@ class Tuner {
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
     for (std::thread& thread : threads) thread.join();
+    std::error_code error;
+    fs::remove(work_ / "evals", error);  // only if empty: the logs of failed evaluations stay, to be read
     ShowProgress(start, /*final=*/true);
     if (failure_) std::rethrow_exception(failure_);
     std::vector<Evaluation> all;
@@ -199,8 +201,11 @@ class Tuner {
     char name[32];
     std::snprintf(name, sizeof(name), "w%02d-%05d", evaluation.worker, evaluation.index);
     const auto start = Clock::now();
-    const std::optional<double> objective = tuner.RunOnce(FlagsFor(tuner.parameters_, evaluation.x),
-                                                          tuner.work_ / "evals" / name);
+    // No capture in an evaluation, whatever the scenario asks: only the report is read (before/ and after/ keep it).
+    std::vector<std::string> flags = {"--video=false", "--frames=false", "--plots=false"};
+    const std::vector<std::string> values = FlagsFor(tuner.parameters_, evaluation.x);
+    flags.insert(flags.end(), values.begin(), values.end());
+    const std::optional<double> objective = tuner.RunOnce(flags, tuner.work_ / "evals" / name);
     evaluation.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
     evaluation.ok = objective.has_value() && std::isfinite(*objective);
     if (evaluation.ok) evaluation.objective = *objective;
