@@ -33,7 +33,8 @@ class LiveParameters {
   LiveParameters(const LiveParameters&) = delete;
   LiveParameters& operator=(const LiveParameters&) = delete;
 
-  /// Stops watching; returns every change seen, in order (t_s from the object's construction).
+  /// Stops watching; returns every change seen, in order (t_s from the object's construction: make it just before
+  /// the loop starts).
   std::vector<loop::ParameterChange> Stop();
 
  private:

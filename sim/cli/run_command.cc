@@ -379,8 +379,7 @@ void RunClosedLoop(RunOptions options) {
                     item, "': expected NODE=FILE");
     watched.push_back({item.substr(0, eq), item.substr(eq + 1)});
   }
-  std::optional<LiveParameters> live;
-  if (options.stdin_parameters || !watched.empty()) live.emplace(graph, options.stdin_parameters, std::move(watched));
+
 
   // Every output goes into a temporary folder beside --out, swapped in whole at the end (or removed).
   PendingDirectory out(options.out, "teleopbench run: --out");
@@ -396,6 +395,9 @@ void RunClosedLoop(RunOptions options) {
     progress.emplace(capture ? &*capture : nullptr, capture ? &*capture : nullptr, options.loop.duration_s);
     closed_loop.SetObserver(&*progress);
   }
+  // Started last, so that a change's time is measured from (within a millisecond of) the loop's first tick.
+  std::optional<LiveParameters> live;
+  if (options.stdin_parameters || !watched.empty()) live.emplace(graph, options.stdin_parameters, std::move(watched));
   closed_loop.Run();
   const std::vector<loop::ParameterChange> changes = live ? live->Stop() : std::vector<loop::ParameterChange>{};
   const scoring::RunScores scores = closed_loop.ComputeScores();

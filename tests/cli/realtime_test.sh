@@ -17,22 +17,23 @@ fail() {
   exit 1
 }
 
-# stdin: an offset of 0.1 rad on elbow_flex from about 1 s on, then a line that is not a command.
-(sleep 1; echo "set leader_joints.offset.elbow_flex 0.1"; echo "make it faster"; sleep 3) |
-  timeout 60 "$bin" run --stream emulated --realtime --stdin-params --duration 2.5 --video=false --plots=false \
+# stdin: an offset of 0.1 rad on elbow_flex from about 2 s after the start (the run starts within a second, longer
+# under the sanitizers), then a line that is not a command.
+(sleep 2; echo "set leader_joints.offset.elbow_flex 0.1"; echo "make it faster"; sleep 4) |
+  timeout 60 "$bin" run --stream emulated --realtime --stdin-params --duration 4 --video=false --plots=false \
     --quiet --out "$work/stdin" 2>"$work/stdin.err" || fail "the realtime run failed: $(cat "$work/stdin.err")"
 grep -qF "make it faster: expected 'set NODE.PARAM VALUE'" "$work/stdin.err" || fail "no refusal: $(cat "$work/stdin.err")"
 python3 - "$work/stdin" <<'PY' || fail "the stdin change is not in the run"
 import csv, json, os, sys
 report = json.load(open(os.path.join(sys.argv[1], "report.json")))
-# Paced: 251 ticks of 10 ms take about 2.5 s (not the tenth of a second the same run takes in sim time).
-assert report["performance"]["wall_time_s"] >= 2.4, report["performance"]
-assert "missed_deadlines" in report["stats"] and report["stats"]["device"]["ok_reads"] > 200, report["stats"]
+# Paced: 401 ticks of 10 ms take about 4 s (not the tenth of a second the same run takes in sim time).
+assert report["performance"]["wall_time_s"] >= 3.9, report["performance"]
+assert "missed_deadlines" in report["stats"] and report["stats"]["device"]["ok_reads"] > 300, report["stats"]
 changes = report["parameter_changes"]
 assert [(c["change"], c["applied"]) for c in changes] == [
     ("leader_joints.offset.elbow_flex=0.1", True), ("make it faster", False)], changes
 t_change = changes[0]["t_s"]
-assert 0.5 < t_change < 2.0, t_change
+assert 0.3 < t_change < 3.5, t_change
 rows = list(csv.DictReader(open(os.path.join(sys.argv[1], "timeseries.csv"))))
 gap = lambda row: float(row["command_elbow_flex"]) - float(row["leader_elbow_flex"])
 before = [gap(r) for r in rows if float(r["t_s"]) < t_change - 0.1]
