@@ -58,12 +58,13 @@ grep -q "'$dir/taken' exists and is not a link to a pseudo-terminal" "$dir/taken
   { echo "FAIL: emulate onto a file: $(cat "$dir/taken.log")"; exit 1; }
 [[ $(cat "$dir/taken") == precious ]] || { echo "FAIL: emulate changed the file at --link"; exit 1; }
 
-# An unplug during a recording is reported when it happens and in the summary, with its times.
-"$teleopbench" emulate so101 --link "$dir/unplug" --synthetic --unplug-after 0.6 --replug-after 0.6 --duration 4 \
+# An unplug during a recording is reported when it happens and in the summary, with its times. The unplug comes 2 s
+# after the emulator starts, so that the recorder (a slow start under the sanitizers on a busy machine) is reading.
+"$teleopbench" emulate so101 --link "$dir/unplug" --synthetic --unplug-after 2 --replug-after 0.6 --duration 6 \
   2>"$dir/unplug_emulate.log" &
 emulator_pid=$!
 for _ in $(seq 100); do [[ -e "$dir/unplug" ]] && break; sleep 0.05; done
-"$teleopbench" record --device "so101:$dir/unplug" --out "$dir/unplug.mcap" --duration 3 2>"$dir/unplug_record.log" ||
+"$teleopbench" record --device "so101:$dir/unplug" --out "$dir/unplug.mcap" --duration 3.5 2>"$dir/unplug_record.log" ||
   { echo "FAIL: record across an unplug"; cat "$dir/unplug_record.log"; exit 1; }
 wait "$emulator_pid" || true
 emulator_pid=""
