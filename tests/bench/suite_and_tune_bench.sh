@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Process-level figures that Google Benchmark cannot take, measured in one run on this machine (quote the ratios):
+#   0. how much two processes at once gain over one on this machine (the ceiling for 2 workers),
 #   1. tuning evaluations per second with 1 and 2 workers (teleopbench tune; target ratio >= 1.8 on 2 cores),
 #   2. the wall time of the repository's scenario suite with --jobs 2 (target under 60 s),
 #   3. the peak RSS of the default run (teleopbench run: the bundled recording, video and plots; target <= 150 MB).
@@ -15,6 +16,19 @@ trap 'rm -rf "$work"' EXIT
 cd "$work"
 
 seconds() { python3 -c 'import sys, time; print(f"{time.time():.3f}")'; }
+
+# 0. The machine's own ceiling for two processes at once: 4 runs one after another against 2 + 2 side by side (the
+#    same runs an evaluation makes). A tune with 2 workers cannot scale better than this.
+run_once() { "$bin" run "$src/tests/tune/latency_80ms.yaml" --duration 30 --quiet --video=false --plots=false --out "$1" \
+  >/dev/null 2>&1; }
+for ((r = 1; r <= repetitions; ++r)); do
+  start=$(seconds)
+  for i in 1 2 3 4; do run_once seq$i; done
+  middle=$(seconds)
+  (run_once a1; run_once a2) & (run_once b1; run_once b2) & wait
+  end=$(seconds)
+  python3 -c "print(f'two processes at once: {($middle - $start) / ($end - $middle):.2f}x the throughput of one')"
+done
 
 # 1. Evaluations per second, alternating 1 and 2 workers so that both see the same machine.
 budget=24
