@@ -17,9 +17,18 @@ fail() {
   exit 1
 }
 
-# stdin: an offset of 0.1 rad on elbow_flex from about 2 s after the start (the run starts within a second, longer
-# under the sanitizers), then a line that is not a command.
-(sleep 2; echo "set leader_joints.offset.elbow_flex 0.1"; echo "make it faster"; sleep 4) |
+# started NAME: waits (up to 60 s) until the run writing into $work/NAME has made its pending output folder, which it
+# does just before its first tick (after loading everything: seconds under the sanitizers on a busy machine).
+started() {
+  for _ in $(seq 600); do
+    compgen -G "$work/.$1.teleopbench-*.tmp" >/dev/null && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+# stdin: an offset of 0.1 rad on elbow_flex about 1 s into the run, then a line that is not a command.
+(started stdin; sleep 1; echo "set leader_joints.offset.elbow_flex 0.1"; echo "make it faster"; sleep 4) |
   timeout 60 "$bin" run --stream emulated --realtime --stdin-params --duration 4 --video=false --plots=false \
     --quiet --out "$work/stdin" 2>"$work/stdin.err" || fail "the realtime run failed: $(cat "$work/stdin.err")"
 grep -qF "make it faster: expected 'set NODE.PARAM VALUE'" "$work/stdin.err" || fail "no refusal: $(cat "$work/stdin.err")"
@@ -33,7 +42,7 @@ changes = report["parameter_changes"]
 assert [(c["change"], c["applied"]) for c in changes] == [
     ("leader_joints.offset.elbow_flex=0.1", True), ("make it faster", False)], changes
 t_change = changes[0]["t_s"]
-assert 0.3 < t_change < 3.5, t_change
+assert 0.5 < t_change < 3.0, t_change
 rows = list(csv.DictReader(open(os.path.join(sys.argv[1], "timeseries.csv"))))
 gap = lambda row: float(row["command_elbow_flex"]) - float(row["leader_elbow_flex"])
 before = [gap(r) for r in rows if float(r["t_s"]) < t_change - 0.1]
@@ -46,7 +55,8 @@ PY
 
 # A watched parameter file: rewritten mid-run, loaded at once.
 printf '{"offset.elbow_flex": 0.0}\n' >"$work/params.json"
-(sleep 1; printf '{"offset.elbow_flex": -0.05}\n' >"$work/params.new" && mv "$work/params.new" "$work/params.json") &
+(started watch; sleep 1; printf '{"offset.elbow_flex": -0.05}\n' >"$work/params.new" &&
+  mv "$work/params.new" "$work/params.json") &
 timeout 60 "$bin" run --stream emulated --realtime --watch-params "leader_joints=$work/params.json" --duration 2 \
   --video=false --plots=false --quiet --out "$work/watch" 2>"$work/watch.err" || fail "watch run: $(cat "$work/watch.err")"
 wait
