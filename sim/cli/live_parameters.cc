@@ -18,6 +18,24 @@ constexpr std::size_t kMaxLineBytes = 4096;
 
 }  // namespace
 
+void SetPipelineParameter(retarget::Graph& graph, std::string_view name, std::string_view value) {
+  const std::size_t dot = name.find('.');
+  TB_THROW_UNLESS(dot != std::string_view::npos && dot > 0 && dot + 1 < name.size(), "'", name,
+                  "' is not NODE.PARAM");
+  const std::string node(name.substr(0, dot));
+  retarget::ParameterState* state = graph.FindNode(node).parameter_state();
+  TB_THROW_UNLESS(state != nullptr, "node '", node, "' has no live-tunable parameters");
+  retarget::ParameterValue parsed;
+  if (value == "true" || value == "false") {
+    parsed = value == "true";
+  } else {
+    parsed = ParseJointValues({"value=" + std::string(value)}, std::string(name), "leader_joints.offset.elbow_flex=0.1")
+                 .front()
+                 .second;
+  }
+  state->Set(name.substr(dot + 1), parsed);
+}
+
 LiveParameters::LiveParameters(retarget::Graph& graph, bool read_stdin, std::vector<WatchedFile> files)
     : graph_(graph), read_stdin_(read_stdin), files_(std::move(files)), start_(std::chrono::steady_clock::now()) {
   for (const WatchedFile& file : files_) {
@@ -58,22 +76,13 @@ void LiveParameters::ApplyLine(const std::string& line) {
   if (verb.empty()) return;  // a blank line
   loop::ParameterChange change{.source = "stdin", .change = name + "=" + value};
   std::string rest;
-  const std::size_t dot = name.find('.');
-  if (verb != "set" || dot == std::string::npos || dot == 0 || value.empty() || (words >> rest)) {
+  if (verb != "set" || name.find('.') == std::string::npos || value.empty() || (words >> rest)) {
     change.change = line;
     change.error = "expected 'set NODE.PARAM VALUE'";
     return Log(std::move(change));
   }
   try {  // this thread is the CLI's catch site for a bad line: it is refused and logged, the run goes on
-    retarget::ParameterState* state = graph_.FindNode(name.substr(0, dot)).parameter_state();
-    TB_THROW_UNLESS(state != nullptr, "node '", name.substr(0, dot), "' has no live-tunable parameters");
-    retarget::ParameterValue parsed;
-    if (value == "true" || value == "false") {
-      parsed = value == "true";
-    } else {
-      parsed = ParseJointValues({"v=" + value}, "set", "NODE.PARAM 0.1").front().second;
-    }
-    state->Set(name.substr(dot + 1), parsed);
+    SetPipelineParameter(graph_, name, value);
     change.applied = true;
   } catch (const std::exception& error) {
     change.error = error.what();

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -17,6 +18,12 @@
 #include "sim/loop/run_report.h"
 
 namespace tb::cli {
+
+/// Requests `value` ("0.1", "true" or "false") for the pipeline parameter `name` ("NODE.PARAM"): the one parser of
+/// run's --set and of the live `set` lines. Thread-safe as ParameterState::Set. @throws std::exception naming what
+/// is wrong: no '.', no such node, a node without parameters, a value that is not a number or true/false, or one
+/// the parameter refuses.
+void SetPipelineParameter(retarget::Graph& graph, std::string_view name, std::string_view value);
 
 class LiveParameters {
  public:

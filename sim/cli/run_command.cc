@@ -66,22 +66,11 @@ void ApplyParameters(const RunOptions& options, retarget::Graph& graph) {
     ParseFlagValue("teleopbench run: --params", [&] { pipeline::LoadParameterFile(*state, item.substr(eq + 1)); });
   }
   for (const std::string& item : options.set_parameters) {
-    const std::size_t dot = item.find('.');
     const std::size_t eq = item.find('=');
-    TB_USAGE_UNLESS(dot != std::string::npos && dot > 0 && eq != std::string::npos && eq > dot + 1,
-                    "teleopbench run: --set '", item, "': expected NODE.PARAM=VALUE");
-    retarget::ParameterState* state = parameters_of("--set", item, item.substr(0, dot));
-    const std::string name = item.substr(dot + 1, eq - dot - 1);
-    const std::string text = item.substr(eq + 1);
-    retarget::ParameterValue value;
-    if (text == "true" || text == "false") {
-      value = text == "true";
-    } else {
-      const std::vector<std::pair<std::string, double>> number =
-          ParseJointValues({name + "=" + text}, "teleopbench run: --set", "leader_joints.offset.elbow_flex=0.1");
-      value = number.front().second;
-    }
-    ParseFlagValue("teleopbench run: --set '" + item + "'", [&] { state->Set(name, value); });
+    TB_USAGE_UNLESS(eq != std::string::npos && eq > 0, "teleopbench run: --set '", item,
+                    "': expected NODE.PARAM=VALUE");
+    ParseFlagValue("teleopbench run: --set '" + item + "'",
+                   [&] { SetPipelineParameter(graph, item.substr(0, eq), item.substr(eq + 1)); });
   }
   // In effect now, before the first frame (this is the thread that will compute the graph).
   for (std::size_t n = 0; n < graph.num_nodes(); ++n) {

@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -397,40 +398,36 @@ void RunTune(const TuneOptions& options, const CLI::App& run_command) {
   const std::optional<double> after = tuner.RunOnce(after_flags, out.temporary() / "after");
 
   // best.json per tuned node: the parameter file `run --params NODE=FILE` loads.
-  std::map<std::string, std::map<std::string, double>> by_node;
+  std::map<std::string, nlohmann::json> by_node;
   for (std::size_t i = 0; i < parameters.size(); ++i) {
     if (parameters[i].is_flag) continue;
     const std::size_t dot = parameters[i].name.find('.');
     by_node[parameters[i].name.substr(0, dot)][parameters[i].name.substr(dot + 1)] = best->x[i];
   }
   for (const auto& [node, values] : by_node) {
-    std::ostringstream json;
-    json << "{";
-    std::size_t k = 0;
-    for (const auto& [name, value] : values) json << (k++ == 0 ? "\n" : ",\n") << "  \"" << name << "\": " << Number(value);
-    json << "\n}\n";
-    WriteFileAtomically(out.temporary() / (by_node.size() == 1 ? "best.json" : "best." + node + ".json"), json.str(),
-                        "tune");
+    WriteFileAtomically(out.temporary() / (by_node.size() == 1 ? "best.json" : "best." + node + ".json"),
+                        values.dump(2) + "\n", "tune");
   }
   std::string args;
   for (const std::string& flag : best_flags) args += (args.empty() ? "" : " ") + flag;
   WriteFileAtomically(out.temporary() / "best_args.txt", args + "\n", "tune");
   WriteFileAtomically(out.temporary() / "history.csv", HistoryCsv(parameters, evaluations), "tune");
 
-  std::ostringstream summary;
-  summary << "{\n  \"scenario\": \"" << scenario.path << "\",\n  \"objective\": \"" << options.objective
-          << "\",\n  \"method\": \"" << options.method << "\",\n  \"budget\": " << options.budget
-          << ",\n  \"workers\": " << options.workers << ",\n  \"seed\": " << options.seed
-          << ",\n  \"evaluations\": " << evaluations.size() << ",\n  \"search_wall_s\": " << search_wall_s
-          << ",\n  \"evaluations_per_s\": " << static_cast<double>(evaluations.size()) / search_wall_s
-          << ",\n  \"stopped\": " << (stopped ? "true" : "false")
-          << ",\n  \"before\": " << Number(*before) << ",\n  \"after\": " << (after ? Number(*after) : "null")
-          << ",\n  \"best\": {";
-  for (std::size_t i = 0; i < parameters.size(); ++i) {
-    summary << (i == 0 ? "\n" : ",\n") << "    \"" << parameters[i].name << "\": " << Number(best->x[i]);
-  }
-  summary << "\n  }\n}\n";
-  WriteFileAtomically(out.temporary() / "tune.json", summary.str(), "tune");
+  nlohmann::json summary = {{"scenario", scenario.path},
+                             {"objective", options.objective},
+                             {"method", options.method},
+                             {"budget", options.budget},
+                             {"workers", options.workers},
+                             {"seed", options.seed},
+                             {"evaluations", evaluations.size()},
+                             {"search_wall_s", search_wall_s},
+                             {"evaluations_per_s", static_cast<double>(evaluations.size()) / search_wall_s},
+                             {"stopped", stopped},
+                             {"before", *before},
+                             {"after", after ? nlohmann::json(*after) : nlohmann::json()}};
+  nlohmann::json& best_values = summary["best"] = nlohmann::json::object();
+  for (std::size_t i = 0; i < parameters.size(); ++i) best_values[parameters[i].name] = best->x[i];
+  WriteFileAtomically(out.temporary() / "tune.json", summary.dump(2) + "\n", "tune");
   out.Commit();
 
   std::printf("parameter%*s  best\n", 30, "");
