@@ -17,13 +17,21 @@ add_library(tb_retarget
   graph/parameter_state.cc
   graph/standard_groups.cc
   graph/tensor_types.cc
+  nodes/gripper_retargeter.cc
   nodes/joint_state_retargeter.cc
   nodes/joint_state_source.cc
   nodes/joint_lead_compensator.cc
+  nodes/locomotion_retargeters.cc
   nodes/rate_limiters.cc
+  nodes/rotations.cc
+  nodes/se3_retargeters.cc
+  nodes/so101_clutch_retargeter.cc
+  nodes/so101_gripper_retargeter.cc
   nodes/so101_pipelines.cc
   nodes/tensor_reorderer.cc
+  nodes/trihand_retargeter.cc
   nodes/value_input.cc
+  nodes/xr_sources.cc
 )
 add_library(tb::retarget ALIAS tb_retarget)
 # No JSON or file I/O in the engine: parameter files, pipeline files and frame lines are tb::pipeline's.
@@ -36,6 +44,8 @@ add_library(tb_pipeline
   pipeline/frames_reader.cc
   pipeline/frames_writer.cc
   pipeline/node_registry.cc
+  pipeline/xr_command_kinds.cc
+  pipeline/xr_pose_kinds.cc
   pipeline/parameter_file.cc
   pipeline/pipeline_file.cc
   pipeline/settings_file.cc

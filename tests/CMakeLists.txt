@@ -26,6 +26,9 @@ tb_add_test(retarget_tests
     retarget/tensor_reorderer_test.cc
     retarget/tensor_types_test.cc
     retarget/value_input_test.cc
+    retarget/xr_command_retargeters_test.cc
+    retarget/xr_pose_retargeters_test.cc
+    retarget/xr_sources_test.cc
   LIBS tb::retarget)
 
 # Its own executable: it links the allocation counter, which replaces operator new.
@@ -38,6 +41,8 @@ tb_add_test(pipeline_tests
     pipeline/frames_jsonl_test.cc
     pipeline/parameter_file_test.cc
     pipeline/pipeline_file_test.cc
+    pipeline/xr_command_kinds_test.cc
+    pipeline/xr_pose_kinds_test.cc
   LIBS tb::pipeline
   LABELS pipeline)
 

@@ -58,6 +58,8 @@ class NodeHandle {
   const Node& node() const;
   Node& mutable_node() const;
   std::size_t index() const { return index_; }
+  /// The builder the node is in (to add nodes next to it, as the XR sources' Transformed() do).
+  GraphBuilder& builder() const { return *builder_; }
 
  private:
   GraphBuilder* builder_;

@@ -192,9 +192,10 @@ void ConfigReader::ExpectKeys(std::initializer_list<std::string_view> keys) {
   for (std::string_view key : keys) impl_->Know(key);
   for (const Entry& entry : impl_->state->entries) {
     if (std::find(keys.begin(), keys.end(), entry.key) == keys.end()) {
+      const std::string expected =
+          keys.size() == 0 ? std::string("this kind takes no config") : "expected one of " + FormatNameList(keys);
       impl_->where.Fail(LineOf(entry.key_node, impl_->state->line),
-                        internal::Concat("config key '", impl_->Name(entry.key), "' is unknown; expected one of ",
-                                         FormatNameList(keys)));
+                        internal::Concat("config key '", impl_->Name(entry.key), "' is unknown; ", expected));
     }
   }
 }
@@ -237,6 +238,36 @@ std::optional<std::vector<std::string>> ConfigReader::GetOptionalStringList(std:
 }
 
 double ConfigReader::GetDouble(std::string_view key) { return impl_->Double(impl_->Require(key, "a finite number")); }
+
+std::optional<std::vector<double>> ConfigReader::GetOptionalDoubleMatrix(std::string_view key, std::size_t rows,
+                                                                         std::size_t cols) {
+  const Entry* entry = impl_->Find(key);
+  if (entry == nullptr) return std::nullopt;
+  const std::string expected = internal::Concat("a ", rows, "x", cols, " matrix (", rows, " lists of ", cols,
+                                                " numbers, or ", rows * cols, " numbers)");
+  const YAML::Node& value = entry->value;
+  if (!value.IsSequence()) impl_->FailValue(*entry, value, expected);
+  std::vector<double> out;
+  out.reserve(rows * cols);
+  auto add = [&](const YAML::Node& item, std::size_t row, std::size_t col) {
+    std::optional<double> number = ParseNumber(item);
+    if (!number) {
+      impl_->FailValue(*entry, item, "a finite number", internal::Concat(" element [", row, "][", col, "]"));
+    }
+    out.push_back(*number);
+  };
+  if (value.size() == rows * cols && value.size() > 0 && value[0].IsScalar()) {
+    for (std::size_t i = 0; i < value.size(); ++i) add(value[i], i / cols, i % cols);
+    return out;
+  }
+  if (value.size() != rows) impl_->FailValue(*entry, value, expected);
+  for (std::size_t r = 0; r < rows; ++r) {
+    const YAML::Node row = value[r];
+    if (!row.IsSequence() || row.size() != cols) impl_->FailValue(*entry, value, expected);
+    for (std::size_t c = 0; c < cols; ++c) add(row[c], r, c);
+  }
+  return out;
+}
 
 std::optional<double> ConfigReader::GetOptionalDouble(std::string_view key) {
   const Entry* entry = impl_->Find(key);

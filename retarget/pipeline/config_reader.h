@@ -56,6 +56,10 @@ class ConfigReader {
   double GetDouble(std::string_view key);
   std::optional<double> GetOptionalDouble(std::string_view key);
 
+  /// A rows x cols matrix of finite numbers, row-major: `rows` lists of `cols` numbers, or one flat list of
+  /// rows * cols numbers. The message says "expected a 4x4 matrix ...".
+  std::optional<std::vector<double>> GetOptionalDoubleMatrix(std::string_view key, std::size_t rows, std::size_t cols);
+
   /// true or false (also True/TRUE/False/FALSE).
   bool GetBool(std::string_view key);
   std::optional<bool> GetOptionalBool(std::string_view key);

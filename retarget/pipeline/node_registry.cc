@@ -4,6 +4,7 @@
 
 #include "retarget/core/error.h"
 #include "retarget/graph/standard_groups.h"
+#include "retarget/pipeline/builtin_kinds.h"
 #include "retarget/nodes/joint_state_retargeter.h"
 #include "retarget/nodes/joint_state_source.h"
 #include "retarget/nodes/joint_lead_compensator.h"
@@ -90,7 +91,7 @@ std::unique_ptr<Node> MakeValueInput(const std::string& id, ConfigReader& config
   const std::string type = config.GetString("type");
   std::optional<retarget::GroupType> group = retarget::StandardGroupByName(type);
   if (!group) {
-    config.Fail("type", internal::Concat("unknown group '", type, "'; expected one of ",
+    config.Fail("type", tb::internal::Concat("unknown group '", type, "'; expected one of ",
                                          FormatNameList(retarget::StandardGroupNames())));
   }
   return std::make_unique<retarget::ValueInput>(id, std::move(*group), optional);
@@ -184,6 +185,8 @@ void RegisterBuiltInKinds(NodeRegistry& registry) {
   registry.Register(std::string(retarget::EePoseRateLimiter::kKind), &MakeEePoseRateLimiter);
   registry.Register(std::string(retarget::JointRateLimiter::kKind), &MakeJointRateLimiter);
   registry.Register(std::string(retarget::JointLeadCompensator::kKind), &MakeJointLeadCompensator);
+  internal::RegisterXrPoseKinds(registry);
+  internal::RegisterXrCommandKinds(registry);
 }
 
 }  // namespace tb::pipeline
