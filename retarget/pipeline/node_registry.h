@@ -2,8 +2,9 @@
 
 // The node registry: the extension point of pipeline files. Every `kind:` in a pipeline file names a factory here.
 //
-// The six built-in kinds are JointStateSource, JointStateRetargeter, TensorReorderer, ValueInput, EePoseRateLimiter
-// and JointRateLimiter. A program adds its own kinds before it loads a pipeline:
+// The built-in kinds are the joint-space ones (JointStateSource, JointStateRetargeter, TensorReorderer, ValueInput,
+// EePoseRateLimiter, JointRateLimiter, JointLeadCompensator; node_registry.cc) and Isaac Teleop's XR sources,
+// transforms and retargeters (builtin_kinds.h). A program adds its own kinds before it loads a pipeline:
 //
 //   tb::pipeline::NodeRegistry::Global().Register(
 //       "Doubler", [](const std::string& id, tb::pipeline::ConfigReader& config) {
@@ -57,8 +58,8 @@ class NodeRegistry {
   std::map<std::string, NodeFactory, std::less<>> factories_;
 };
 
-/// Registers JointStateSource, JointStateRetargeter, TensorReorderer and ValueInput (see node_registry.cc for their
-/// config keys, or the format comment in pipeline_file.h).
+/// Registers every built-in kind (see the format comment in pipeline_file.h, and xr_pose_kinds.cc and
+/// xr_command_kinds.cc for the XR kinds' config keys).
 void RegisterBuiltInKinds(NodeRegistry& registry);
 
 }  // namespace tb::pipeline

@@ -48,6 +48,10 @@
 //                         {joint: number} (default {}); reject_joint_velocity (default unset): number
 //   both rate limiters    nominal_dt (default 1/60 s), max_dt (default 0.1 s), min_dt (default 1e-4 s): number;
 //                         max_consecutive_rejections: whole number (default 30; 0 refuses for ever)
+//   the XR kinds          Isaac Teleop's sources, transforms and retargeters under upstream's names and config
+//                         fields: listed with their defaults at the top of xr_pose_kinds.cc (sources, transforms,
+//                         Se3Abs/Se3Rel, SO101Clutch) and xr_command_kinds.cc (gripper, TriHand, locomotion,
+//                         foot pedal, SO101Gripper)
 //
 // Errors
 // ------

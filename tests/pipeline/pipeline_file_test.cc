@@ -350,10 +350,8 @@ TEST(PipelineFileTest, ValueInputConfigs) {
 
 TEST(PipelineFileTest, UnknownKind) {
   ExpectPipelineError("nodes:\n  - id: x\n    kind: Foo\noutputs: {a: [x, y]}\n",
-                      "pipe.yaml:3: node 'x': unknown kind 'Foo'; the kinds are [EePoseRateLimiter, JointLeadCompensator, "
-                      "JointRateLimiter, "
-                      "JointStateRetargeter, "
-                      "JointStateSource, TensorReorderer, ValueInput]");
+                      "pipe.yaml:3: node 'x': unknown kind 'Foo'; the kinds are [ControllerTransform, "
+                      "ControllersSource, EePoseRateLimiter, FootPedalRootCmdRetargeter, ");
 }
 
 TEST(PipelineFileTest, NodeEntryErrors) {
@@ -527,9 +525,15 @@ TEST(NodeRegistryTest, FactoryMustUseTheId) {
 
 TEST(NodeRegistryTest, GlobalHasTheBuiltInKinds) {
   EXPECT_THAT(NodeRegistry::Global().Kinds(),
-              testing::ElementsAre("EePoseRateLimiter", "JointLeadCompensator", "JointRateLimiter", "JointStateRetargeter",
-                                   "JointStateSource",
-                                   "TensorReorderer", "ValueInput"));
+              testing::ElementsAre("ControllerTransform", "ControllersSource", "EePoseRateLimiter",
+                                   "FootPedalRootCmdRetargeter", "FullBodySource", "Generic3AxisPedalSource",
+                                   "GripperRetargeter", "HandTransform", "HandsSource", "HeadSource", "HeadTransform",
+                                   "JointLeadCompensator", "JointRateLimiter", "JointStateRetargeter",
+                                   "JointStateSource", "LocomotionFixedRootCmdRetargeter",
+                                   "LocomotionRootCmdRetargeter", "SO101ClutchRetargeter", "SO101GripperRetargeter",
+                                   "Se3AbsRetargeter", "Se3RelRetargeter", "TensorReorderer",
+                                   "TriHandBiManualMotionControllerRetargeter", "TriHandMotionControllerRetargeter",
+                                   "ValueInput"));
   EXPECT_NE(NodeRegistry::Global().Find("ValueInput"), nullptr);
   EXPECT_EQ(NodeRegistry::Global().Find("Nope"), nullptr);
 }
