@@ -352,9 +352,21 @@ void RunClosedLoop(RunOptions options) {
   retarget::Graph graph = options.pipeline.empty()
                               ? pipeline::ParsePipeline(options.inline_pipeline, options.pipeline_source)
                               : pipeline::LoadPipelineFile(options.pipeline);
-  std::unique_ptr<devices::LeaderDevice> stream = MakeStream(options, model);
   options.loop.leader_description = "--stream '" + options.stream + "'";
-  loop::ClosedLoop closed_loop(options.loop, *stream, graph, model);
+  // A leader arm, or an XR stream (tracked controllers) that writes the graph's XR sources itself.
+  std::unique_ptr<devices::LeaderDevice> leader;
+  std::unique_ptr<loop::XrStream> xr;
+  std::unique_ptr<loop::ClosedLoop> loop_holder;
+  if (stream_spec.kind == StreamKind::kXr) {
+    TB_USAGE_UNLESS(options.bus_drop == 0 && options.bus_corrupt == 0,
+                    "teleopbench run: --bus-drop and --bus-corrupt act on the emulated bus: use --stream emulated");
+    xr = MakeXrStream(stream_spec);
+    loop_holder = std::make_unique<loop::ClosedLoop>(options.loop, *xr, graph, model);
+  } else {
+    leader = MakeStream(options, model);
+    loop_holder = std::make_unique<loop::ClosedLoop>(options.loop, *leader, graph, model);
+  }
+  loop::ClosedLoop& closed_loop = *loop_holder;
   // After the loop has taken the leader references from the pipeline as loaded: --set and --params change the
   // command, never the truth the follower is scored against (so tuning cannot move its own target).
   ApplyParameters(options, graph);

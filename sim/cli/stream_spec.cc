@@ -56,6 +56,12 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
   } else if (text == "emulated" || kind == "emulated") {
     spec.kind = StreamKind::kEmulated;
     spec.path = std::string(argument);  // a CSV recording the bus's servos replay; empty: the synthetic leader
+  } else if (kind == "xr") {
+    need_argument("a stream name (figure8)");
+    TB_USAGE_UNLESS(argument == "figure8", flag, " '", text, "': unknown XR stream '", argument,
+                    "'; expected xr:figure8");
+    spec.kind = StreamKind::kXr;
+    spec.xr = std::string(argument);
   } else if (EndsWith(text, ".csv")) {
     spec.kind = StreamKind::kCsv;
     spec.path = std::string(text);
@@ -101,8 +107,16 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
       if (!options.calibration.empty()) config.leader.calibration = feetech::LoadCalibrationFile(options.calibration);
       return std::make_unique<feetech::EmulatedSo101Leader>(config);
     }
+    case StreamKind::kXr:
+      throw UsageError(internal::Concat("xr:", spec.xr, " is an XR stream (tracked controllers), not a leader arm: ",
+                                        "only teleopbench run takes it"));
   }
   TB_THROW("MakeLeaderDevice(): unknown stream kind");
+}
+
+std::unique_ptr<loop::XrStream> MakeXrStream(const StreamSpec& spec) {
+  TB_THROW_UNLESS(spec.kind == StreamKind::kXr, "MakeXrStream(): not an xr: stream");
+  return std::make_unique<loop::FigureEightController>();
 }
 
 }  // namespace tb::cli

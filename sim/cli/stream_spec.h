@@ -9,6 +9,8 @@
 //   emulated[:FILE.csv]   the real SO-101 driver on an in-process emulated bus (a pseudo-terminal) whose servos
 //                         follow upstream's synthetic leader, or replay a CSV recording
 //   FILE.csv | FILE.mcap  a bare path, its extension saying which
+//   xr:figure8            an XR stream, not a leader arm (run only): the right controller tracing a figure eight
+//                         with clutch squeezes and trigger pulls (loop::FigureEightController), for XR pipelines
 //
 // Anything else is an error naming the flag and this syntax: a file with another extension is not guessed at.
 
@@ -21,16 +23,18 @@
 #include "devices/profile_leader.h"
 #include "devices/feetech/emulated_bus.h"
 #include "devices/replay/joint_trace.h"
+#include "sim/loop/xr_stream.h"
 
 namespace tb::cli {
 
-enum class StreamKind { kSynthetic, kCsv, kMcap, kSo101, kEmulated };
+enum class StreamKind { kSynthetic, kCsv, kMcap, kSo101, kEmulated, kXr };
 
 struct StreamSpec {
   StreamKind kind = StreamKind::kSynthetic;
   devices::LeaderProfile profile = devices::LeaderProfile::kUpstream;  ///< synthetic
   std::string path;   ///< csv, mcap: the file; so101: the port
   std::string topic;  ///< mcap: the topic after '#', or empty
+  std::string xr;     ///< xr: the stream's name ("figure8")
 
   bool is_file() const { return kind == StreamKind::kCsv || kind == StreamKind::kMcap; }
 };
@@ -38,7 +42,7 @@ struct StreamSpec {
 /// The syntax above, for messages and help.
 inline constexpr std::string_view kStreamSyntax =
     "synthetic[:upstream|step|chirp|sweep], csv:FILE, mcap:FILE[#TOPIC], so101:PORT, emulated[:FILE.csv], or FILE.csv / "
-    "FILE.mcap";
+    "FILE.mcap, or xr:figure8 (run only)";
 
 /// Parses `text`. @throws std::exception naming `flag` and the syntax when it is none of the forms above.
 StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag);
@@ -59,6 +63,10 @@ void WarnIfRecovered(const devices::JointTrace& trace);
 /// written; a recording cut short is used as far as it goes, with a warning on stderr naming the byte offset and
 /// the frames kept (options.strict: refused). @throws std::exception naming the file or the calibration on a read
 /// error.
+/// @throws UsageError for an XR stream (it drives no leader arm; see MakeXrStream).
 std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, const StreamOptions& options);
+
+/// The XR stream an `xr:` spec names. @throws std::exception for another kind.
+std::unique_ptr<loop::XrStream> MakeXrStream(const StreamSpec& spec);
 
 }  // namespace tb::cli

@@ -8,6 +8,7 @@ add_library(tb_loop
   run_html.cc
   run_plots.cc
   run_report.cc
+  xr_stream.cc
 )
 add_library(tb::loop ALIAS tb_loop)
 target_link_libraries(tb_loop PUBLIC tb::core tb::devices tb::retarget tb::sim tb::scoring tb::render

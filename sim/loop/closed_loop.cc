@@ -70,7 +70,14 @@ struct ClosedLoop::Ghost {
 
 ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, retarget::Graph& graph,
                        const sim::Model& model)
-    : config_(std::move(config)), device_(device), graph_(graph), model_(model), data_(model) {
+    : ClosedLoop(std::move(config), &device, nullptr, graph, model) {}
+
+ClosedLoop::ClosedLoop(ClosedLoopConfig config, XrStream& stream, retarget::Graph& graph, const sim::Model& model)
+    : ClosedLoop(std::move(config), nullptr, &stream, graph, model) {}
+
+ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice* device, XrStream* xr, retarget::Graph& graph,
+                       const sim::Model& model)
+    : config_(std::move(config)), device_(device), xr_(xr), graph_(graph), model_(model), data_(model) {
   CheckConfig();
   ResolveGraphEnds();
   ResolveLeaderJoints();
@@ -115,7 +122,11 @@ void ClosedLoop::CheckConfig() {
 
 // The graph's ends: the device leaf, the action output, its labels and the action adapter.
 void ClosedLoop::ResolveGraphEnds() {
-  leaf_ = graph_.FindLeafInput(config_.leader_node, config_.leader_input);
+  if (device_ != nullptr) {
+    leaf_ = graph_.FindLeafInput(config_.leader_node, config_.leader_input);
+  } else {
+    xr_->Bind(graph_);
+  }
   action_id_ = graph_.FindOutput(config_.action_output);
   const retarget::GroupType& action_type = graph_.output(action_id_).type();
   // Joint mode also takes a group of named scalars (a JointRateLimiter's joint_targets): one per joint, the slot
@@ -158,6 +169,7 @@ void ClosedLoop::ResolveGraphEnds() {
 
 // The leader's joints: the graph's JointStateSource names, in its order (what the device link carries).
 void ClosedLoop::ResolveLeaderJoints() {
+  if (device_ == nullptr) return;  // an XR stream: no leader joints
   const retarget::Node& source = graph_.FindNode(config_.leader_node);
   for (const retarget::PortSpec& output : source.outputs()) {
     if (output.type.has_named_slots()) leader_joints_ = output.type.SlotNames();
@@ -192,7 +204,7 @@ void ClosedLoop::ResolveScoredJoints() {
 
 // The ghost leader, when asked for and the scene has one.
 void ClosedLoop::MakeGhost() {
-  if (config_.pose_ghost && model_.FindId("body", "ghost_base_link")) {
+  if (config_.pose_ghost && device_ != nullptr && model_.FindId("body", "ghost_base_link")) {
     std::vector<std::string> ghost_joints;
     std::vector<int> leader_index;
     for (std::size_t i = 0; i < leader_joints_.size(); ++i) {
@@ -257,13 +269,14 @@ void ClosedLoop::SizeRunBuffers() {
   command_.assign(scored_joints_.size(), 0.0);
   follower_.assign(scored_joints_.size(), 0.0);
   leader_scored_.assign(scored_joints_.size(), 0.0);
+  if (device_ == nullptr) return;
   // The device writes its frame in place: sized with the leader's names now, its first read does not allocate.
   device_frame_.joints.resize(leader_joints_.size());
   for (std::size_t i = 0; i < leader_joints_.size(); ++i) device_frame_.joints[i].name = leader_joints_[i];
-  device_frame_.device_id = device_.device_id();
+  device_frame_.device_id = device_->device_id();
   // The graph's device frame keeps the leader's joint names; each tick only rewrites positions and flags.
   JointStateFrame& frame = graph_.leaf_input(leaf_).mutable_joint_state(0);
-  frame.device_id = device_.device_id();
+  frame.device_id = device_->device_id();
   frame.joints.resize(leader_joints_.size());
   for (std::size_t i = 0; i < leader_joints_.size(); ++i) frame.joints[i].name = leader_joints_[i];
   graph_.leaf_input(leaf_).set_absent();
@@ -283,6 +296,10 @@ void ClosedLoop::ResolveLeaderReferences() {
   for (std::size_t j = 0; j < scored_joints_.size(); ++j) {
     const std::string& joint = scored_joints_[j];
     LeaderReference& reference = scored_leader_[j];
+    if (device_ == nullptr) {
+      leader_omitted_[j] = "an XR stream drives this run: there is no leader arm to compare with";
+      continue;
+    }
     if (config_.action_mode == ActionMode::kTask) {
       if (joint == config_.task.gripper_joint) {
         leader_omitted_[j] = "task mode: the gripper target is the action's normalised command on the actuator's "
@@ -314,14 +331,15 @@ void ClosedLoop::ResolveLeaderReferences() {
 }
 
 void ClosedLoop::CheckDeviceNamesLeaderJoints() const {
-  const std::vector<std::string> names = device_.joint_names();
+  if (device_ == nullptr) return;
+  const std::vector<std::string> names = device_->joint_names();
   std::vector<std::string> missing;
   for (const std::string& joint : leader_joints_) {
     if (!Contains(names, joint)) missing.push_back(joint);
   }
   if (missing.empty()) return;
   const std::string leader = config_.leader_description.empty()
-                                 ? "the leader device '" + device_.device_id() + "'"
+                                 ? "the leader device '" + device_->device_id() + "'"
                                  : config_.leader_description;
   TB_THROW("ClosedLoop::Run(): ", leader, " has no joint ", FormatNameList(missing), " that node '",
            config_.leader_node, "' needs (its joint_names); its frames name ", FormatNameList(names),
@@ -331,10 +349,14 @@ void ClosedLoop::CheckDeviceNamesLeaderJoints() const {
 void ClosedLoop::Run() {
   // Every run starts afresh: the device restarts its stream (re-activated), the links are new (with their seeds),
   // and the graph is reset on the first tick.
-  if (device_.state() == devices::LifecycleState::kUnconfigured) device_.Open();
-  CheckDeviceNamesLeaderJoints();
-  if (device_.state() == devices::LifecycleState::kActive) device_.Deactivate();
-  device_.Activate();
+  if (device_ != nullptr) {
+    if (device_->state() == devices::LifecycleState::kUnconfigured) device_->Open();
+    CheckDeviceNamesLeaderJoints();
+    if (device_->state() == devices::LifecycleState::kActive) device_->Deactivate();
+    device_->Activate();
+  } else {
+    xr_->Restart();
+  }
   device_link_ = std::make_unique<FaultyLink>(config_.device_faults, leader_joints_,
                                               LinkCapacity(config_.device_faults, 1000.0));
   actuator_link_ = std::make_unique<FaultyLink>(config_.actuator_faults, actuator_link_channels_,
@@ -374,7 +396,7 @@ void ClosedLoop::Run() {
   }
   if (observer_ != nullptr) observer_->OnRunEnd(*this);
   stats_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  stats_.device = device_.counters();
+  if (device_ != nullptr) stats_.device = device_->counters();
   stats_.device_link = device_link_->counters();
   stats_.actuator_link = actuator_link_->counters();
 }
@@ -419,10 +441,21 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
   const std::int64_t clamped_before = stats_.clamped_targets;
   const std::int64_t non_finite_before = stats_.non_finite_targets;
   const std::int64_t ik_misses_before = stats_.ik_not_converged;
-  // 1. The device. Its frame is matched to the leader joints by name (a handful of joints: a scan is cheapest).
-  const devices::ReadStatus status = device_.Read(t_ns, device_frame_);
+  // 1. The device. Its frame is matched to the leader joints by name (a handful of joints: a scan is cheapest). An XR
+  // stream instead writes its leaves straight into the graph (no device link: its faults are the stream's own).
+  devices::ReadStatus status = devices::ReadStatus::kOk;
+  if (xr_ != nullptr) {
+    if (xr_->Write(t_ns, graph_)) {
+      ++stats_.frames_to_graph;
+      graph_has_frame_ = true;
+    } else {
+      status = devices::ReadStatus::kNoData;
+    }
+  } else {
+    status = device_->Read(t_ns, device_frame_);
+  }
   ++stats_.device_statuses[static_cast<int>(status)];
-  if (status == devices::ReadStatus::kOk || status == devices::ReadStatus::kPartial) {
+  if (device_ != nullptr && (status == devices::ReadStatus::kOk || status == devices::ReadStatus::kPartial)) {
     for (std::size_t i = 0; i < leader_joints_.size(); ++i) {
       const JointSample* sample = device_frame_.Find(leader_joints_[i]);
       leader_valid_[i] = sample != nullptr && sample->valid ? 1 : 0;
@@ -434,7 +467,7 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
 
   // 2. The device -> graph link, then 3. the graph.
   std::int64_t sample_ns = 0;
-  if (device_link_->Pop(t_ns, link_values_, link_valid_, sample_ns)) {
+  if (device_ != nullptr && device_link_->Pop(t_ns, link_values_, link_valid_, sample_ns)) {
     JointStateFrame& frame = graph_.leaf_input(leaf_).mutable_joint_state(0);
     frame.sample_time_ns = sample_ns;
     frame.arrival_time_ns = t_ns;

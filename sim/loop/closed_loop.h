@@ -33,6 +33,7 @@
 #include "devices/profile_leader.h"
 #include "retarget/graph/graph.h"
 #include "sim/loop/faults.h"
+#include "sim/loop/xr_stream.h"
 #include "sim/mujoco/actuators.h"
 #include "sim/mujoco/contacts.h"
 #include "sim/mujoco/ik.h"
@@ -154,6 +155,11 @@ class ClosedLoop {
   /// @throws std::exception naming what does not match: an action label without an actuator (listing both
   ///         sides), a wrong action width, a missing leaf or output.
   ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, retarget::Graph& graph, const sim::Model& model);
+  /// An XR stream drives the run instead of a leader arm: it writes the graph's XR source leaves every tick
+  /// (config.leader_node and leader_input are not used, and no joint has a leader reference). Task mode is the
+  /// usual pairing: the follower is placed at the IK solution of the first command. The stream must outlive the
+  /// loop. @throws std::exception as above, or if the stream's leaves are not in the graph.
+  ClosedLoop(ClosedLoopConfig config, XrStream& stream, retarget::Graph& graph, const sim::Model& model);
   ~ClosedLoop();
 
   /// Runs the whole duration from the initial pose. Opens the device if needed and (re-)activates it, so that every
@@ -213,6 +219,8 @@ class ClosedLoop {
   void MakeGhost();
   void MakeLinks();
   void SizeRunBuffers();
+  ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice* device, XrStream* xr, retarget::Graph& graph,
+             const sim::Model& model);
   void CheckDeviceNamesLeaderJoints() const;
 
   void Tick(std::int64_t t_ns);
@@ -221,7 +229,8 @@ class ClosedLoop {
   void RecordTick(std::int64_t t_ns);
 
   ClosedLoopConfig config_;
-  devices::LeaderDevice& device_;
+  devices::LeaderDevice* device_;  // exactly one of device_ and xr_ drives the run
+  XrStream* xr_;
   retarget::Graph& graph_;
   const sim::Model& model_;
   sim::Data data_;

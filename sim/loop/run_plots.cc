@@ -1,5 +1,6 @@
 #include "sim/loop/run_plots.h"
 
+#include <algorithm>
 #include <fcntl.h>
 #include <poll.h>
 #include <spawn.h>
@@ -122,8 +123,12 @@ std::string SummaryPlot(const std::filesystem::path& dir, const scoring::RunScor
   }
   s << "EOD\nset datafile separator whitespace\nset title 'tracking error per joint (deg)'\nset ylabel 'deg'\n"
     << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
-    << "set yrange [0:*]\nplot $summary using 2:xtic(1) title 'command RMSE', '' using 3 title 'command p95', "
-    << "'' using 4 title 'leader RMSE', '' using 5 title 'leader p95'\n";
+    << "set yrange [0:*]\nplot $summary using 2:xtic(1) title 'command RMSE', '' using 3 title 'command p95'";
+  // gnuplot refuses a histogram column with no valid point: a run with no leader (an XR stream) has no leader bars.
+  const bool any_leader = std::any_of(scores.joints.begin(), scores.joints.end(),
+                                      [](const scoring::JointScores& joint) { return joint.leader_vs_follower; });
+  if (any_leader) s << ", '' using 4 title 'leader RMSE', '' using 5 title 'leader p95'";
+  s << "\n";
   return s.str();
 }
 

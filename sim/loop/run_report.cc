@@ -41,7 +41,9 @@ json ToJson(const scoring::PoseScores& ee) {
   return {{"position_mm", ToJson(ee.error.position_mm)},
           {"orientation_deg", ToJson(ee.error.orientation_deg)},
           {"target_ldj", Optional(ee.target_ldj)},
-          {"achieved_ldj", Optional(ee.achieved_ldj)}};
+          {"achieved_ldj", Optional(ee.achieved_ldj)},
+          {"target_max_step_mm", ee.target_max_step_mm},
+          {"achieved_max_step_mm", ee.achieved_max_step_mm}};
 }
 
 json ToJson(const scoring::RunScores& scores) {

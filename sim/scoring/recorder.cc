@@ -1,5 +1,6 @@
 #include "sim/scoring/recorder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <utility>
@@ -88,6 +89,12 @@ void CheckPoseSeries(std::string_view what, const std::vector<Pose>& poses, std:
       TB_THROW_UNLESS(std::isfinite(value), "Recorder::SetEePoses(): ", what, " at tick ", k, " has a non-finite value");
     }
   }
+}
+
+double MaxStepMm(std::span<const Pose> poses) {
+  double largest = 0.0;
+  for (std::size_t k = 1; k < poses.size(); ++k) largest = std::max(largest, PositionErrorMm(poses[k - 1], poses[k]));
+  return largest;
 }
 
 PoseScores ScorePoses(std::span<const std::int64_t> t, std::span<const Pose> target, std::span<const Pose> achieved,
@@ -233,6 +240,8 @@ PoseScores ScorePoses(std::span<const std::int64_t> t, std::span<const Pose> tar
   ee.error = ComputePoseErrors(target, achieved);
   ee.target_ldj = LogDimensionlessJerk(t, Positions(target), smoothness);
   ee.achieved_ldj = LogDimensionlessJerk(t, Positions(achieved), smoothness);
+  ee.target_max_step_mm = MaxStepMm(target);
+  ee.achieved_max_step_mm = MaxStepMm(achieved);
   return ee;
 }
 

@@ -82,6 +82,10 @@ struct PoseScores {
   PoseErrorStats error;                ///< target vs achieved, mm and deg
   std::optional<double> target_ldj;    ///< of the 3-D target position
   std::optional<double> achieved_ldj;  ///< of the 3-D achieved position
+  /// The largest distance between two consecutive target positions, mm: a jump in the command (a clutch that
+  /// re-engages at the wrong place, a dropped stream resuming) stands out here however short it is.
+  double target_max_step_mm = 0.0;
+  double achieved_max_step_mm = 0.0;  ///< the same for the achieved positions
 };
 
 /// The scores of a run; plain data for report.json.

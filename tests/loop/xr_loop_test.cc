@@ -1,0 +1,123 @@
+// An XR controller drives the SO-101 follower through the clutch (scenes/pipelines/so101_xr_clutch.yaml): the
+// synthetic figure eight is tracked in task space, the command holds while the clutch is released and carries on
+// without a jump when it engages again, the trigger closes the gripper, and a stream whose leaf the graph lacks is
+// refused naming it.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "retarget/core/error.h"
+#include "retarget/pipeline/pipeline_file.h"
+#include "sim/scoring/pose_metrics.h"
+#include "sim/loop/closed_loop.h"
+#include "sim/loop/xr_stream.h"
+#include "sim/mujoco/model.h"
+#include "tests/support/repo.h"
+
+namespace tb::loop {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+using tb::testing::kSo101Scene;
+using tb::testing::Repo;
+
+constexpr const char* kClutchPipeline = "scenes/pipelines/so101_xr_clutch.yaml";
+constexpr double kRunS = 7.0;
+constexpr std::int64_t kTickNs = 10'000'000;  // 100 Hz
+// The figure eight moves at most 2 pi * 4 cm / 4 s ~ 6.3 cm/s ~ 0.63 mm per 10 ms tick (the x speed dominates); a
+// re-engage that jumped would step by the controller's travel while released, several centimetres.
+constexpr double kMaxSmoothStepMm = 1.5;
+// The follower tracks the slow figure with the IK converged: well under a millimetre on this path.
+constexpr double kTrackingP95Mm = 2.0;
+// float32 output of a held command, compared after the IK's site pose: bit-identical targets.
+constexpr double kHeldTol = 0.0;
+
+struct XrRun {
+  sim::Model model;
+  retarget::Graph graph;
+  FigureEightController stream;
+  ClosedLoop loop;
+  scoring::RunScores scores;
+
+  XrRun()
+      : model(sim::Model::FromFile(Repo(kSo101Scene))),
+        graph(pipeline::LoadPipelineFile(Repo(kClutchPipeline))),
+        loop(Config(), stream, graph, model) {
+    loop.Run();
+    scores = loop.ComputeScores();
+  }
+  static ClosedLoopConfig Config() {
+    ClosedLoopConfig config;
+    config.duration_s = kRunS;
+    config.action_mode = ActionMode::kTask;
+    return config;
+  }
+};
+
+TEST(XrLoopTest, TheClutchHoldsWhileReleasedAndReEngagesWithoutAJump) {
+  XrRun run;
+  const FigureEightControllerConfig& figure = run.stream.config();
+  ASSERT_TRUE(run.scores.ee.has_value());
+  EXPECT_LT(run.scores.ee->error.position_mm.p95_abs, kTrackingP95Mm);
+  EXPECT_LT(run.scores.ee->target_max_step_mm, kMaxSmoothStepMm);
+  EXPECT_EQ(run.loop.stats().ik_not_converged, 0);
+  EXPECT_EQ(run.loop.stats().frames_to_graph, run.loop.stats().ticks);
+
+  // Released from 4.5 s to 5.5 s: the command holds exactly while the controller keeps moving.
+  const std::span<const Pose> target = run.loop.recorder().ee_target();
+  const auto tick_at = [](double t_s) { return static_cast<std::size_t>(std::llround(t_s * 1e9 / kTickNs)); };
+  const std::size_t release = tick_at(figure.squeezed[0].second) + 1;
+  const std::size_t reengage = tick_at(figure.squeezed[1].first);
+  for (std::size_t k = release; k < reengage; ++k) {
+    EXPECT_LE(scoring::PositionErrorMm(target[release], target[k]), kHeldTol) << "tick " << k;
+  }
+  EXPECT_GT((run.stream.GripPosition(figure.squeezed[1].first) - run.stream.GripPosition(figure.squeezed[0].second))
+                .norm(),
+            0.01);  // the controller did travel while released
+  // Engaged: the command moves with the controller, 1:1 (position_scale 1).
+  const std::size_t a = tick_at(1.0);
+  const std::size_t b = tick_at(1.2);
+  const double commanded = scoring::PositionErrorMm(target[a], target[b]);
+  const double moved = 1000.0 * (run.stream.GripPosition(1.2) - run.stream.GripPosition(1.0)).norm();
+  EXPECT_NEAR(commanded, moved, 0.01);
+}
+
+TEST(XrLoopTest, TheTriggerClosesTheGripper) {
+  XrRun run;
+  const std::vector<std::string>& joints = run.loop.scored_joints();
+  const auto gripper = std::find(joints.begin(), joints.end(), "gripper");
+  ASSERT_NE(gripper, joints.end());
+  const auto column = static_cast<Eigen::Index>(gripper - joints.begin());
+  const auto command = run.loop.recorder().command();
+  const auto at = [&](double t_s) { return command(static_cast<Eigen::Index>(std::llround(t_s * 100)), column); };
+  // Closedness 0 (open) before the pull, 1 (closed) at its middle: the command spans the actuator's range.
+  EXPECT_GT(std::abs(at(2.0) - at(1.0)), 1.0);
+  EXPECT_NEAR(at(3.0), at(1.0), 1e-9);  // released again
+}
+
+TEST(XrLoopTest, RunsAreDeterministic) {
+  XrRun first;
+  XrRun second;
+  EXPECT_EQ(first.loop.recorder().follower(), second.loop.recorder().follower());
+}
+
+TEST(XrLoopTest, AStreamWhoseLeafIsMissingIsRefused) {
+  const sim::Model model = sim::Model::FromFile(Repo(kSo101Scene));
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kClutchPipeline));
+  FigureEightControllerConfig config;
+  config.node = "hands";
+  FigureEightController stream(config);
+  EXPECT_THAT([&] { ClosedLoop(XrRun::Config(), stream, graph, model); },
+              ThrowsMessage<Error>(HasSubstr("hands")));
+  EXPECT_THAT([] { FigureEightController(FigureEightControllerConfig{.period_s = 0.0}); },
+              ThrowsMessage<Error>(HasSubstr("period_s must be > 0, got 0")));
+}
+
+}  // namespace
+}  // namespace tb::loop
