@@ -1,6 +1,6 @@
-# tb::mcap -- MCAP recording (writer, reader, CRC-32, chunk compression) and the FlatBuffers joint-state codec in
-# Isaac Teleop's core.JointStateOutputRecord layout. zstd and lz4 are optional; FlatBuffers (flatc and headers) is
-# required.
+# tb::mcap -- MCAP recording (writer, reader, CRC-32, chunk compression), the FlatBuffers joint-state codec in
+# Isaac Teleop's core.JointStateOutputRecord layout and the XR tracker codecs (head, hands, controllers, pedals).
+# zstd and lz4 are optional; FlatBuffers (flatc and headers) is required.
 
 find_package(FlatBuffers REQUIRED CONFIG)  # flatbuffers-compiler-dev / libflatbuffers-dev
 find_program(TB_FLATC flatc REQUIRED)
@@ -23,6 +23,30 @@ add_custom_command(
   COMMENT "flatc: joint_state.fbs"
   VERBATIM)
 
+# The XR tracker records (Isaac Teleop's head, hand, controller and pedal layouts): one .fbs per record type, so each
+# bfbs has upstream's root type, all including xr_common.fbs (Point, Quaternion, Pose, DeviceDataTimestamp).
+add_custom_command(
+  OUTPUT ${tb_mcap_gen_out}/xr_common_generated.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${tb_mcap_gen_out}
+  COMMAND ${TB_FLATC} --cpp -o ${tb_mcap_gen_out} ${CMAKE_CURRENT_SOURCE_DIR}/xr_common.fbs
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/xr_common.fbs
+  COMMENT "flatc: xr_common.fbs"
+  VERBATIM)
+set(tb_mcap_xr_gen ${tb_mcap_gen_out}/xr_common_generated.h)
+foreach(tb_xr_schema IN ITEMS xr_head xr_hand xr_controller xr_pedals)
+  add_custom_command(
+    OUTPUT ${tb_mcap_gen_out}/${tb_xr_schema}_generated.h ${tb_mcap_gen_out}/${tb_xr_schema}_bfbs_generated.h
+           ${tb_mcap_gen_out}/${tb_xr_schema}.bfbs
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${tb_mcap_gen_out}
+    COMMAND ${TB_FLATC} --cpp --binary --schema --bfbs-gen-embed -I ${CMAKE_CURRENT_SOURCE_DIR} -o ${tb_mcap_gen_out}
+            ${CMAKE_CURRENT_SOURCE_DIR}/${tb_xr_schema}.fbs
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tb_xr_schema}.fbs ${CMAKE_CURRENT_SOURCE_DIR}/xr_common.fbs
+    COMMENT "flatc: ${tb_xr_schema}.fbs"
+    VERBATIM)
+  list(APPEND tb_mcap_xr_gen ${tb_mcap_gen_out}/${tb_xr_schema}_generated.h
+       ${tb_mcap_gen_out}/${tb_xr_schema}_bfbs_generated.h)
+endforeach()
+
 add_library(tb_mcap
   crc32.cc
   joint_state_codec.cc
@@ -30,8 +54,11 @@ add_library(tb_mcap
   mcap_format.cc
   mcap_reader.cc
   mcap_writer.cc
+  xr_codec.cc
+  xr_recorder.cc
   ${tb_mcap_gen_out}/joint_state_generated.h
   ${tb_mcap_gen_out}/joint_state_bfbs_generated.h
+  ${tb_mcap_xr_gen}
 )
 add_library(tb::mcap ALIAS tb_mcap)
 target_link_libraries(tb_mcap PUBLIC tb::devices)

@@ -1,8 +1,9 @@
-# tb::replay -- joint traces (CSV import/export, MCAP import) and the trace replay device (the synthetic leader is devices/profile_leader).
+# tb::replay -- joint traces (CSV import/export, MCAP import), XR traces (MCAP import) and the trace replay device (the synthetic leader is devices/profile_leader).
 add_library(tb_replay
   csv_trace.cc
   joint_trace.cc
   trace_replay.cc
+  xr_trace.cc
 )
 add_library(tb::replay ALIAS tb_replay)
 target_link_libraries(tb_replay PUBLIC tb::devices tb::mcap)

@@ -45,6 +45,15 @@ void FigureEightController::Bind(retarget::Graph& graph) {
   TB_THROW_UNLESS(!retarget::CheckCompatibility({"", expected, false}, {"", type, false}).has_value(),
                   "xr:figure8: leaf input '", config_.node, ".", config_.input, "' is ", type.Describe(),
                   "; expected a ControllerInput (a ControllersSource's deviceio_controller_left/right)");
+  anchor_leaf_.reset();
+  for (std::size_t i = 0; i < graph.leaf_inputs().size(); ++i) {
+    const retarget::Graph::LeafInput& leaf = graph.leaf_inputs()[i];
+    if (leaf.node != config_.anchor_node) continue;
+    TB_THROW_UNLESS(!retarget::CheckCompatibility({"", retarget::TransformMatrix(), false}, *leaf.spec).has_value(),
+                    "xr:figure8: leaf '", leaf.node, ".", leaf.input, "' is ", leaf.spec->type.Describe(),
+                    "; expected a TransformMatrix ValueInput (world_T_anchor)");
+    anchor_leaf_ = retarget::LeafInputId{i};
+  }
   bound_ = true;
 }
 
@@ -65,35 +74,186 @@ double FigureEightController::Trigger(double t_s) const {
   return 0.0;
 }
 
-bool FigureEightController::Write(std::int64_t t_ns, retarget::Graph& graph) {
-  TB_THROW_UNLESS(bound_, "FigureEightController::Write(): Bind() first");
-  using namespace retarget;  // NOLINT: the slot indices only
+devices::ControllerSample FigureEightController::Sample(std::int64_t t_ns) const {
   const double t_s = static_cast<double>(t_ns) * 1e-9;
   const Eigen::Vector3d p = GripPosition(t_s);
   const double pitch = config_.pitch_wobble_deg * std::numbers::pi / 180.0 *
                        std::sin(2.0 * std::numbers::pi * t_s / config_.period_s);
   const Eigen::Quaterniond q(Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()));
-  GroupBuffer& controller = graph.leaf_input(leaf_);
-  for (const std::size_t position_slot : {kControllerGripPosition, kControllerAimPosition}) {
-    std::span<float> out = controller.mutable_array<float>(position_slot);
-    for (int k = 0; k < 3; ++k) out[static_cast<std::size_t>(k)] = static_cast<float>(p[k]);
+  devices::ControllerSample sample;
+  sample.present = true;
+  sample.timestamp = {t_ns, t_ns, t_ns};
+  devices::XrPose pose;
+  for (int k = 0; k < 3; ++k) pose.position[static_cast<std::size_t>(k)] = static_cast<float>(p[k]);
+  pose.orientation_xyzw = {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z()),
+                           static_cast<float>(q.w())};
+  pose.valid = true;
+  sample.grip = pose;
+  sample.aim = pose;
+  sample.squeeze = static_cast<float>(Squeeze(t_s));
+  sample.trigger = static_cast<float>(Trigger(t_s));
+  return sample;
+}
+
+bool FigureEightController::Write(std::int64_t t_ns, retarget::Graph& graph) {
+  TB_THROW_UNLESS(bound_, "FigureEightController::Write(): Bind() first");
+  WriteControllerGroup(Sample(t_ns), graph.leaf_input(leaf_));
+  if (anchor_leaf_) {
+    std::span<float> m = graph.leaf_input(*anchor_leaf_).mutable_array<float>(0);
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        m[static_cast<std::size_t>(4 * r + c)] = static_cast<float>(config_.world_T_anchor(r, c));
+      }
+    }
   }
-  for (const std::size_t rotation_slot : {kControllerGripOrientation, kControllerAimOrientation}) {
-    std::span<float> out = controller.mutable_array<float>(rotation_slot);
-    out[0] = static_cast<float>(q.x());
-    out[1] = static_cast<float>(q.y());
-    out[2] = static_cast<float>(q.z());
-    out[3] = static_cast<float>(q.w());
-  }
-  controller.set_bool(kControllerGripIsValid, true);
-  controller.set_bool(kControllerAimIsValid, true);
-  for (const std::size_t slot : {kControllerPrimaryClick, kControllerSecondaryClick, kControllerThumbstickX,
-                                 kControllerThumbstickY, kControllerThumbstickClick, kControllerMenuClick}) {
-    controller.set_float(slot, 0.0);
-  }
-  controller.set_float(kControllerSqueezeValue, Squeeze(t_s));
-  controller.set_float(kControllerTriggerValue, Trigger(t_s));
   return true;
+}
+
+// ---- samples -> standard groups ----
+
+namespace {
+
+void WritePose(const devices::XrPose& pose, std::span<float> position, std::span<float> orientation) {
+  std::copy(pose.position.begin(), pose.position.end(), position.begin());
+  std::copy(pose.orientation_xyzw.begin(), pose.orientation_xyzw.end(), orientation.begin());
+}
+
+double AsFloat(bool pressed) { return pressed ? 1.0 : 0.0; }
+
+}  // namespace
+
+void WriteControllerGroup(const devices::ControllerSample& s, retarget::GroupBuffer& group) {
+  using namespace retarget;  // NOLINT: the slot indices only
+  if (!s.present) {
+    group.set_absent();
+    return;
+  }
+  WritePose(s.grip, group.mutable_array<float>(kControllerGripPosition),
+            group.mutable_array<float>(kControllerGripOrientation));
+  group.set_bool(kControllerGripIsValid, s.grip.valid);
+  WritePose(s.aim, group.mutable_array<float>(kControllerAimPosition),
+            group.mutable_array<float>(kControllerAimOrientation));
+  group.set_bool(kControllerAimIsValid, s.aim.valid);
+  group.set_float(kControllerPrimaryClick, AsFloat(s.primary_click));
+  group.set_float(kControllerSecondaryClick, AsFloat(s.secondary_click));
+  group.set_float(kControllerThumbstickX, static_cast<double>(s.thumbstick_x));
+  group.set_float(kControllerThumbstickY, static_cast<double>(s.thumbstick_y));
+  group.set_float(kControllerThumbstickClick, AsFloat(s.thumbstick_click));
+  group.set_float(kControllerMenuClick, AsFloat(s.menu_click));
+  group.set_float(kControllerSqueezeValue, static_cast<double>(s.squeeze));
+  group.set_float(kControllerTriggerValue, static_cast<double>(s.trigger));
+}
+
+void WriteHandGroup(const devices::HandSample& s, retarget::GroupBuffer& group) {
+  using namespace retarget;  // NOLINT: the slot indices only
+  if (!s.present) {
+    group.set_absent();
+    return;
+  }
+  std::span<float> positions = group.mutable_array<float>(kHandJointPositions);
+  std::span<float> orientations = group.mutable_array<float>(kHandJointOrientations);
+  std::span<float> radii = group.mutable_array<float>(kHandJointRadii);
+  std::span<std::uint8_t> valid = group.mutable_array<std::uint8_t>(kHandJointValid);
+  for (std::size_t j = 0; j < devices::kHandJointCount; ++j) {
+    WritePose(s.joints[j].pose, positions.subspan(3 * j, 3), orientations.subspan(4 * j, 4));
+    radii[j] = s.joints[j].radius;
+    valid[j] = s.joints[j].pose.valid ? 1 : 0;
+  }
+}
+
+void WriteHeadGroup(const devices::HeadSample& s, retarget::GroupBuffer& group) {
+  using namespace retarget;  // NOLINT: the slot indices only
+  if (!s.present) {
+    group.set_absent();
+    return;
+  }
+  WritePose(s.pose, group.mutable_array<float>(kHeadPosition), group.mutable_array<float>(kHeadOrientation));
+  group.set_bool(kHeadIsValid, s.pose.valid);
+  group.set_bool(kHeadIsTracked, s.is_tracked);
+}
+
+void WritePedalGroup(const devices::PedalSample& s, retarget::GroupBuffer& group) {
+  using namespace retarget;  // NOLINT: the slot indices only
+  if (!s.present) {
+    group.set_absent();
+    return;
+  }
+  group.set_float(kPedalLeftPedal, static_cast<double>(s.left_pedal));
+  group.set_float(kPedalRightPedal, static_cast<double>(s.right_pedal));
+  group.set_float(kPedalRudder, static_cast<double>(s.rudder));
+}
+
+// ---- XrReplay ----
+
+XrReplay::XrReplay(devices::XrTrace trace, std::string description)
+    : trace_(std::move(trace)), description_(std::move(description)) {
+  std::optional<std::int64_t> first;
+  auto earliest = [&first](const auto& series) {
+    if (!series.samples.empty()) first = std::min(first.value_or(series.samples.front().time_ns), series.samples.front().time_ns);
+  };
+  earliest(trace_.left_controller);
+  earliest(trace_.right_controller);
+  earliest(trace_.left_hand);
+  earliest(trace_.right_hand);
+  earliest(trace_.head);
+  earliest(trace_.pedals);
+  TB_THROW_UNLESS(first.has_value(), description_, ": the recording has no XR samples");
+  first_ns_ = *first;
+}
+
+void XrReplay::Bind(retarget::Graph& graph) {
+  struct Candidate {
+    std::string_view input;
+    Device device;
+    bool recorded;
+  };
+  const Candidate candidates[] = {
+      {"deviceio_controller_left", Device::kLeftController, !trace_.left_controller.samples.empty()},
+      {"deviceio_controller_right", Device::kRightController, !trace_.right_controller.samples.empty()},
+      {"deviceio_hand_left", Device::kLeftHand, !trace_.left_hand.samples.empty()},
+      {"deviceio_hand_right", Device::kRightHand, !trace_.right_hand.samples.empty()},
+      {"deviceio_head", Device::kHead, !trace_.head.samples.empty()},
+      {"deviceio_pedals", Device::kPedals, !trace_.pedals.samples.empty()},
+  };
+  bindings_.clear();
+  std::vector<std::string> leaves;
+  std::vector<std::string> recorded;
+  for (const Candidate& c : candidates) {
+    if (c.recorded) recorded.emplace_back(c.input.substr(std::string_view("deviceio_").size()));
+  }
+  for (std::size_t i = 0; i < graph.leaf_inputs().size(); ++i) {
+    const retarget::Graph::LeafInput& leaf = graph.leaf_inputs()[i];
+    leaves.push_back(leaf.node + "." + leaf.input);
+    for (const Candidate& c : candidates) {
+      if (leaf.input == c.input && c.recorded) bindings_.push_back({c.device, retarget::LeafInputId{i}});
+    }
+  }
+  TB_THROW_UNLESS(!bindings_.empty(), description_, ": the pipeline reads none of the recorded XR devices ",
+                  FormatNameList(recorded), "; its leaf inputs are ", FormatNameList(leaves),
+                  " (an XR source's input is deviceio_<device>)");
+}
+
+bool XrReplay::Write(std::int64_t t_ns, retarget::Graph& graph) {
+  const std::int64_t at = first_ns_ + t_ns;
+  bool wrote = false;
+  for (const Binding& b : bindings_) {
+    retarget::GroupBuffer& leaf = graph.leaf_input(b.leaf);
+    auto feed = [&](const auto& series, auto write) {
+      if (const auto* sample = series.SampleAt(at)) {
+        write(*sample, leaf);
+        wrote = wrote || sample->present;
+      }
+    };
+    switch (b.device) {
+      case Device::kLeftController: feed(trace_.left_controller, WriteControllerGroup); break;
+      case Device::kRightController: feed(trace_.right_controller, WriteControllerGroup); break;
+      case Device::kLeftHand: feed(trace_.left_hand, WriteHandGroup); break;
+      case Device::kRightHand: feed(trace_.right_hand, WriteHandGroup); break;
+      case Device::kHead: feed(trace_.head, WriteHeadGroup); break;
+      case Device::kPedals: feed(trace_.pedals, WritePedalGroup); break;
+    }
+  }
+  return wrote;
 }
 
 }  // namespace tb::loop

@@ -8,9 +8,12 @@
 // FigureEightController is the synthetic stream for tests and examples: the right controller traces a figure eight
 // (a Gerono lemniscate) in the vertical x-z plane with a small pitch wobble about y -- a path a 5-DoF arm such as
 // the SO-101 can follow in full pose when the controller frame is its base frame -- squeezed and released on a schedule (a clutch
-// engages and disengages mid-run) and with trigger pulls (a gripper closes and opens).
+// engages and disengages mid-run) and with trigger pulls (a gripper closes and opens). When the graph has a
+// TransformMatrix ValueInput named `anchor_node` (Isaac Teleop's world_T_anchor, which a ControllerTransform
+// requires every frame), the stream feeds it too, with a fixed transform.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -18,6 +21,8 @@
 
 #include <Eigen/Core>
 
+#include "devices/replay/xr_trace.h"
+#include "devices/xr_samples.h"
 #include "retarget/graph/graph.h"
 
 namespace tb::loop {
@@ -35,6 +40,42 @@ class XrStream {
   virtual bool Write(std::int64_t t_ns, retarget::Graph& graph) = 0;
 };
 
+/// Write a device sample into its standard group (retarget/graph/standard_groups.h), every slot: ControllerInput
+/// (booleans as 0.0 / 1.0, as upstream's ControllersSource), HandInput, HeadInput, Generic3AxisPedalInput. An absent
+/// sample (present == false) leaves the group absent.
+void WriteControllerGroup(const devices::ControllerSample& sample, retarget::GroupBuffer& group);
+void WriteHandGroup(const devices::HandSample& sample, retarget::GroupBuffer& group);
+void WriteHeadGroup(const devices::HeadSample& sample, retarget::GroupBuffer& group);
+void WritePedalGroup(const devices::PedalSample& sample, retarget::GroupBuffer& group);
+
+/// A recorded XR trace (devices::LoadXrTrace: Isaac Teleop's MCAP record layouts) replayed into the graph. Each XR
+/// source leaf of the graph -- an input named deviceio_controller_left/right, deviceio_hand_left/right,
+/// deviceio_head or deviceio_pedals -- is fed its device's series: at tick time t the latest sample at or before
+/// first + t, where `first` is the trace's earliest sample (so the recording's clock, CLOCK_MONOTONIC, maps onto sim
+/// time 0). Before a device's first sample, and while it is recorded inactive, its leaf is absent.
+class XrReplay final : public XrStream {
+ public:
+  /// `description` names the stream in messages ("xr:rec.mcap"). The trace is kept.
+  XrReplay(devices::XrTrace trace, std::string description);
+
+  std::string description() const override { return description_; }
+  /// @throws std::exception if the graph reads none of the devices the trace has (listing both).
+  void Bind(retarget::Graph& graph) override;
+  void Restart() override {}
+  bool Write(std::int64_t t_ns, retarget::Graph& graph) override;
+
+ private:
+  enum class Device { kLeftController, kRightController, kLeftHand, kRightHand, kHead, kPedals };
+  struct Binding {
+    Device device;
+    retarget::LeafInputId leaf;
+  };
+  devices::XrTrace trace_;
+  std::string description_;
+  std::int64_t first_ns_ = 0;
+  std::vector<Binding> bindings_;
+};
+
 /// A time window [begin_s, end_s).
 using TimeWindow = std::pair<double, double>;
 
@@ -48,6 +89,8 @@ struct FigureEightControllerConfig {
   std::vector<TimeWindow> squeezed = {{0.5, 4.5}, {5.5, 10.0}};  ///< squeeze 1 inside, 0 outside
   std::vector<TimeWindow> triggered = {{1.5, 2.5}, {6.5, 7.5}};  ///< the trigger ramps to 1 and back inside
   double trigger_ramp_s = 0.25;  ///< the time the trigger takes from 0 to 1
+  std::string anchor_node = "world_T_anchor";  ///< fed when the graph has this TransformMatrix ValueInput leaf
+  Eigen::Matrix4d world_T_anchor = Eigen::Matrix4d::Identity();
 };
 
 class FigureEightController final : public XrStream {
@@ -60,6 +103,8 @@ class FigureEightController final : public XrStream {
   void Restart() override {}
   bool Write(std::int64_t t_ns, retarget::Graph& graph) override;
 
+  /// The controller's sample at sim time t_ns (what Write writes; a recorder can store it).
+  devices::ControllerSample Sample(std::int64_t t_ns) const;
   /// The grip position at time t (s), for tests.
   Eigen::Vector3d GripPosition(double t_s) const;
   double Squeeze(double t_s) const;
@@ -69,6 +114,7 @@ class FigureEightController final : public XrStream {
  private:
   FigureEightControllerConfig config_;
   retarget::LeafInputId leaf_{};
+  std::optional<retarget::LeafInputId> anchor_leaf_;
   bool bound_ = false;
 };
 

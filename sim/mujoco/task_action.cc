@@ -84,7 +84,9 @@ Pose TaskAction::MapLeaderPose(std::span<const double> X_LE) const {
 }
 
 double TaskAction::MapGripper(double command) const {
-  double closedness = config_.gripper_input == GripperInput::kSigned ? 0.5 * (command + 1.0) : command;
+  double closedness = command;
+  if (config_.gripper_input == GripperInput::kSigned) closedness = 0.5 * (command + 1.0);
+  if (config_.gripper_input == GripperInput::kOpenSigned) closedness = 0.5 * (1.0 - command);
   closedness = std::clamp(closedness, 0.0, 1.0);
   return gripper_open_ + closedness * (gripper_closed_ - gripper_open_);
 }

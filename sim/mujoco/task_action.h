@@ -27,7 +27,8 @@ namespace tb::sim {
 /// How the gripper entry of the action is scaled.
 enum class GripperInput {
   kClosedness,  ///< [0, 1]: 0 open, 1 closed
-  kSigned       ///< [-1, 1]: -1 open, 1 closed
+  kSigned,      ///< [-1, 1]: -1 open, 1 closed
+  kOpenSigned   ///< [-1, 1]: -1 closed, 1 open (Isaac Teleop's GripperRetargeter, Isaac Lab's binary gripper)
 };
 
 struct TaskActionConfig {

@@ -18,6 +18,13 @@ tb_add_test(replay_allocation_tests
   LIBS tb::replay tb_allocation_counter
   LABELS devices)
 
+# XR tracker records (head, hands, controllers, pedals) in Isaac Teleop's layouts. Its own executable: it links the
+# allocation counter (SampleAt and the codecs must not allocate).
+tb_add_test(xr_mcap_tests
+  SOURCES xr_mcap_test.cc
+  LIBS tb::mcap tb::replay tb_allocation_counter
+  LABELS devices)
+
 # Interop with the reference TypeScript implementation (@mcap/core from npm; `npm ci` into the build tree).
 add_test(NAME mcap_interop
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/interop/interop_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR}

@@ -17,7 +17,10 @@
 #include "sim/loop/closed_loop.h"
 #include "sim/loop/xr_stream.h"
 #include "sim/mujoco/model.h"
+#include "devices/mcap/xr_recorder.h"
+#include "devices/replay/xr_trace.h"
 #include "tests/support/repo.h"
+#include "tests/support/scratch_dir.h"
 
 namespace tb::loop {
 namespace {
@@ -105,6 +108,35 @@ TEST(XrLoopTest, RunsAreDeterministic) {
   XrRun first;
   XrRun second;
   EXPECT_EQ(first.loop.recorder().follower(), second.loop.recorder().follower());
+}
+
+// The figure eight recorded to MCAP in Isaac Teleop's controller layout and replayed: the same run, bit for bit.
+TEST(XrLoopTest, ARecordedControllerReplaysAsTheLiveStream) {
+  tb::testing::ScratchDir dir;
+  const std::string path = (dir.path() / "figure8.mcap").string();
+  {
+    FigureEightController live;
+    mcap::XrRecorder recorder(path);
+    for (std::int64_t t = 0; t <= static_cast<std::int64_t>(kRunS * 1e9); t += kTickNs) {
+      recorder.Write(live.Sample(t), devices::Side::kRight);
+    }
+    recorder.Close();
+  }
+  XrRun live;
+  const sim::Model model = sim::Model::FromFile(Repo(kSo101Scene));
+  retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kClutchPipeline));
+  XrReplay replay(devices::LoadXrTrace(path), "xr:" + path);
+  ClosedLoop loop(XrRun::Config(), replay, graph, model);
+  loop.Run();
+  EXPECT_EQ(loop.recorder().command(), live.loop.recorder().command());
+  EXPECT_EQ(loop.recorder().follower(), live.loop.recorder().follower());
+
+  // A pipeline that reads no recorded device is refused, naming both sides.
+  retarget::Graph joints = pipeline::LoadPipelineFile(Repo(tb::testing::kSo101TaskPipeline));
+  XrReplay unread(devices::LoadXrTrace(path), "xr:figure8.mcap");
+  EXPECT_THAT([&] { unread.Bind(joints); },
+              ThrowsMessage<Error>(HasSubstr("xr:figure8.mcap: the pipeline reads none of the recorded XR devices "
+                                             "[controller_right]")));
 }
 
 TEST(XrLoopTest, AStreamWhoseLeafIsMissingIsRefused) {
