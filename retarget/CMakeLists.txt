@@ -31,6 +31,7 @@ add_library(tb_retarget
   nodes/tensor_reorderer.cc
   nodes/trihand_retargeter.cc
   nodes/value_input.cc
+  nodes/xr_pipelines.cc
   nodes/xr_sources.cc
 )
 add_library(tb::retarget ALIAS tb_retarget)

@@ -1,6 +1,7 @@
 // The XR sources, transforms, Se3 retargeters and SO-101 clutch as pipeline-file kinds (retarget/pipeline/
 // xr_pose_kinds.cc): defaults and every key, frames lines under upstream's input names, located errors.
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -12,6 +13,7 @@
 #include "retarget/graph/parameter_state.h"
 #include "retarget/nodes/se3_retargeters.h"
 #include "retarget/nodes/so101_clutch_retargeter.h"
+#include "retarget/nodes/xr_pipelines.h"
 #include "retarget/pipeline/frames_jsonl.h"
 #include "retarget/pipeline/pipeline_file.h"
 
@@ -130,6 +132,26 @@ outputs: {a: [ee, ee_pose], b: [other, ee_pose]}
   const auto defaults =
       std::get<std::vector<double>>(graph.FindNode("other").parameter_state()->Get("position_offset_xyz"));
   EXPECT_EQ(defaults, (std::vector<double>{0, 0, 0}));
+}
+
+// The bundled Franka stack pipeline file and the C++ builder (the docs' Python, line for line) are one graph: the
+// same action, bit for bit, on the same frames -- the controller moving and pulled, the anchor shifted.
+TEST(XrPoseKindsTest, TheFrankaStackFileAndBuilderAgree) {
+  retarget::Graph file = LoadPipelineFile(std::string(TB_SOURCE_DIR) + "/scenes/pipelines/franka_stack_xr.yaml");
+  retarget::Graph built = retarget::BuildFrankaStackPipeline();
+  FrameReader file_reader(file, "frames.jsonl");
+  FrameReader built_reader(built, "frames.jsonl");
+  for (int k = 0; k < 20; ++k) {
+    const double squeeze = k < 10 ? 0.0 : 1.0;
+    const std::string line = ControllerLine(k, 0.01 * k, squeeze);
+    file.Compute(file_reader.ReadLine(line, static_cast<std::size_t>(k + 1)));
+    built.Compute(built_reader.ReadLine(line, static_cast<std::size_t>(k + 1)));
+    const std::span<const float> a = file.output("action").array<float>(0);
+    const std::span<const float> b = built.output("action").array<float>(0);
+    ASSERT_EQ(a.size(), 8u);
+    EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << "frame " << k;
+    EXPECT_NEAR(a[0], 1.0 + 0.01 * k, kFloat32Tol);  // the anchor is 1 m out in x
+  }
 }
 
 void ExpectPipelineError(const std::string& text, const std::string& expected) {
