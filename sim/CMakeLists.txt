@@ -15,6 +15,7 @@ add_library(tb_cli
   cli/render_command.cc
   cli/retarget_command.cc
   cli/run_command.cc
+  cli/xr_frames.cc
   cli/scenario.cc
   cli/self_process.cc
   cli/stream_spec.cc

@@ -22,6 +22,8 @@
 #include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
 #include "sim/cli/stream_spec.h"
+#include "devices/mcap/xr_recorder.h"
+#include "sim/loop/xr_stream.h"
 #include "sim/cli/usage.h"
 
 namespace tb::cli {
@@ -84,6 +86,27 @@ void PrintGaps(std::vector<std::uint64_t>& times) {
 
 }  // namespace
 
+// `record --device xr:figure8`: the synthetic controller's samples at --rate for --duration, on its own clock
+// (it is synthetic: nothing to wait for), in Isaac Teleop's controller record layout (right controller).
+void RecordXrFigureEight(const RecordOptions& options) {
+  TB_USAGE_UNLESS(options.calibration.empty(), "record: --calibration is for a leader arm, not xr:figure8");
+  loop::FigureEightController controller;
+  mcap::XrRecorderOptions recorder_options;
+  recorder_options.writer.compression = options.compression;
+  mcap::XrRecorder recorder(options.out, recorder_options);
+  const auto duration_ns = static_cast<std::int64_t>(options.duration_s * 1e9);
+  std::int64_t samples = 0;
+  for (std::int64_t tick = 0;; ++tick) {
+    const std::int64_t t_ns = std::llround(static_cast<double>(tick) * 1e9 / options.rate_hz);
+    if (t_ns > duration_ns) break;
+    recorder.Write(controller.Sample(t_ns), devices::Side::kRight);
+    ++samples;
+  }
+  recorder.Close();
+  std::fprintf(stderr, "record: %lld xr:figure8 samples (right controller) at %g Hz to %s\n",
+               static_cast<long long>(samples), options.rate_hz, options.out.c_str());
+}
+
 void RunRecord(const RecordOptions& options) {
   // Every option is checked, and the device opened, before the output is touched: a bad command line never
   // replaces a good recording.
@@ -96,6 +119,12 @@ void RunRecord(const RecordOptions& options) {
   const StreamSpec spec = ParseStreamSpec(options.device, "record: --device");
   CheckOutputIsNotAnInput("record", {"--out", options.out},
                           {{"--device", spec.path}, {"--calibration", options.calibration}});
+  if (spec.kind == StreamKind::kXr) {
+    TB_USAGE_UNLESS(spec.xr == "figure8", "record: --device ", options.device,
+                    ": only the synthetic xr:figure8 is recorded (an XR recording is already one)");
+    RecordXrFigureEight(options);
+    return;
+  }
   std::unique_ptr<devices::LeaderDevice> device = MakeDevice(spec, options);
   device->Open();
   device->Activate();

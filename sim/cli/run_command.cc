@@ -193,8 +193,12 @@ void AddRunCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
   command->add_option("--pipeline", options->pipeline,
-                      "Pipeline file or built-in name (default so101_follower_<action>, in scenes/pipelines/)");
-  command->add_option("--action", options->action, "Action adapter: joint (joint targets) or task (ee_pose + IK)")
+                      "Pipeline file or built-in name (default so101_follower_<action>, in scenes/pipelines/; "
+                      "--action base has no default)");
+  command->add_option("--action", options->action,
+                      "Action adapter: joint (joint targets), task (ee_pose + IK) or base (a mobile base's root "
+                      "command [vel_x, vel_y, rot_vel_z, hip_height], velocities in the base frame; e.g. --scene "
+                      "mobile_base --pipeline mobile_base_foot_pedal --stream xr:pedals)")
       ->capture_default_str();
   command->add_option("--duration", options->loop.duration_s, "Sim time to run (s)")
       ->capture_default_str()
@@ -205,7 +209,8 @@ void AddRunCommand(CLI::App& app) {
   command
       ->add_option("--initial-pose", options->loop.initial_pose,
                    "Where the follower starts: leader (at the leader's first sample; task mode: the IK solution of "
-                   "the first command), zero, or a keyframe of the scene (so101_follower: home, rest)")
+                   "the first command; base mode: at rest, the hip at the first command's height), zero, or a "
+                   "keyframe of the scene (so101_follower: home, rest; mobile_base: home)")
       ->capture_default_str();
   command->add_option("--score-from", options->score_from_s,
                       "Settle window: score from S seconds on (default 0 with --initial-pose leader, 1 otherwise)")
@@ -247,7 +252,8 @@ void AddRunCommand(CLI::App& app) {
                       "Task mode: the joint of the follower's gripper actuator (e.g. finger_joint1 on the Panda)")
       ->capture_default_str();
   command->add_option("--gripper-input", options->gripper_input,
-                      "Task mode: the action's gripper value: closedness ([0, 1]) or signed ([-1, 1])")
+                      "Task mode: the action's gripper value: closedness ([0, 1], 1 closed), signed ([-1, 1], 1 closed) "
+                      "or open-signed ([-1, 1], -1 closed: Isaac Teleop's GripperRetargeter)")
       ->capture_default_str();
   command->add_option("--set", options->set_parameters,
                       "NODE.PARAM=VALUE: set a live-tunable pipeline parameter before the run (repeatable), e.g. "
@@ -302,15 +308,25 @@ void AddRunCommand(CLI::App& app) {
 void RunClosedLoop(RunOptions options) {
   options.loop.action_mode =
       ParseFlagValue("teleopbench run: --action", [&] { return loop::ParseActionMode(options.action); });
-  TB_USAGE_UNLESS(options.gripper_input == "closedness" || options.gripper_input == "signed",
-                  "teleopbench run: --gripper-input must be 'closedness' or 'signed', got '", options.gripper_input, "'");
+  TB_USAGE_UNLESS(options.gripper_input == "closedness" || options.gripper_input == "signed" ||
+                      options.gripper_input == "open-signed",
+                  "teleopbench run: --gripper-input must be 'closedness', 'signed' or 'open-signed', got '",
+                  options.gripper_input, "'");
   TB_USAGE_UNLESS(options.loop.task.ik.position_weight > 0 || options.loop.task.ik.orientation_weight > 0,
                   "teleopbench run: --ik-position-weight and --ik-orientation-weight are both 0: the IK would have "
                   "nothing to track");
   options.loop.task.gripper_input =
-      options.gripper_input == "signed" ? sim::GripperInput::kSigned : sim::GripperInput::kClosedness;
+      options.gripper_input == "signed"        ? sim::GripperInput::kSigned
+      : options.gripper_input == "open-signed" ? sim::GripperInput::kOpenSigned
+                                               : sim::GripperInput::kClosedness;
   // Built-in names and bundled files (scenes/..., recordings/...) are found from any folder.
   options.scene = ResolveDataPath(options.scene, DataKind::kScene);
+  // The default pipeline is the SO-101's for the action; a mobile base's depends on its device, so it is asked for.
+  TB_USAGE_UNLESS(options.loop.action_mode != loop::ActionMode::kBase || !options.pipeline.empty() ||
+                      !options.inline_pipeline.empty(),
+                  "teleopbench run: --action base needs --pipeline (there is no default base pipeline), e.g. "
+                  "--pipeline mobile_base_locomotion with --stream xr:thumbsticks, or mobile_base_foot_pedal with "
+                  "--stream xr:pedals");
   if (options.pipeline.empty() && options.inline_pipeline.empty()) options.pipeline = "so101_follower_" + options.action;
   if (!options.pipeline.empty()) options.pipeline = ResolveDataPath(options.pipeline, DataKind::kPipeline);
   options.stream = ResolveStreamPath(options.stream, "teleopbench run: --stream");
@@ -342,6 +358,11 @@ void RunClosedLoop(RunOptions options) {
   ParseFlagValue("teleopbench run", [&] { loop::CheckRunOutputFolder(options.out, "--out"); });
 
   const bool capturing = options.video || options.frames;
+  // The capture's HUD and overlays are the arm's (joint errors, the end-effector target): not drawn for a base yet.
+  TB_USAGE_UNLESS(!capturing || options.loop.action_mode != loop::ActionMode::kBase,
+                  "teleopbench run: --video and --frames are not available with --action base yet (the default "
+                  "scenario turns --video on: pass --video=false, or run a base scenario such as "
+                  "tests/scenarios/mobile_base_foot_pedal.yaml); use --plots");
   std::optional<loop::CaptureConfig> capture_config;
   if (capturing) capture_config = MakeCaptureConfig(options);
   options.loop.pose_ghost = options.loop.pose_ghost || (capturing && !options.no_ghost);

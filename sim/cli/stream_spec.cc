@@ -10,6 +10,7 @@
 #include "devices/replay/trace_replay.h"
 #include "retarget/core/error.h"
 #include "sim/cli/usage.h"
+#include "sim/loop/xr_base_streams.h"
 
 namespace tb::cli {
 namespace {
@@ -57,9 +58,9 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
     spec.kind = StreamKind::kEmulated;
     spec.path = std::string(argument);  // a CSV recording the bus's servos replay; empty: the synthetic leader
   } else if (kind == "xr") {
-    need_argument("a stream name (figure8)");
-    TB_USAGE_UNLESS(argument == "figure8", flag, " '", text, "': unknown XR stream '", argument,
-                    "'; expected xr:figure8");
+    need_argument("a stream name (figure8, pedals or thumbsticks)");
+    TB_USAGE_UNLESS(argument == "figure8" || argument == "pedals" || argument == "thumbsticks", flag, " '", text,
+                    "': unknown XR stream '", argument, "'; expected xr:figure8, xr:pedals or xr:thumbsticks");
     spec.kind = StreamKind::kXr;
     spec.xr = std::string(argument);
   } else if (EndsWith(text, ".csv")) {
@@ -116,6 +117,10 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
 
 std::unique_ptr<loop::XrStream> MakeXrStream(const StreamSpec& spec) {
   TB_THROW_UNLESS(spec.kind == StreamKind::kXr, "MakeXrStream(): not an xr: stream");
+  if (spec.xr == "pedals") return std::make_unique<loop::PedalStream>();
+  if (spec.xr == "thumbsticks") return std::make_unique<loop::ThumbstickStream>();
+  TB_THROW_UNLESS(spec.xr == "figure8", "MakeXrStream(): unknown XR stream '", spec.xr,
+                  "'; expected figure8, pedals or thumbsticks");
   return std::make_unique<loop::FigureEightController>();
 }
 

@@ -9,8 +9,13 @@
 //   emulated[:FILE.csv]   the real SO-101 driver on an in-process emulated bus (a pseudo-terminal) whose servos
 //                         follow upstream's synthetic leader, or replay a CSV recording
 //   FILE.csv | FILE.mcap  a bare path, its extension saying which
-//   xr:figure8            an XR stream, not a leader arm (run only): the right controller tracing a figure eight
-//                         with clutch squeezes and trigger pulls (loop::FigureEightController), for XR pipelines
+//   xr:NAME               an XR stream, not a leader arm (run only), for XR pipelines:
+//     xr:figure8          the right controller tracing a figure eight with clutch squeezes and trigger pulls
+//                         (loop::FigureEightController)
+//     xr:pedals           a 3-axis foot pedal: forward, backward, strafe, yaw, forward (loop::PedalStream; a
+//                         Generic3AxisPedalSource "pedals")
+//     xr:thumbsticks      both controllers' thumbsticks: forward, strafe, yaw, hip down and up, forward
+//                         (loop::ThumbstickStream; a ControllersSource "controllers")
 //
 // Anything else is an error naming the flag and this syntax: a file with another extension is not guessed at.
 
@@ -34,7 +39,7 @@ struct StreamSpec {
   devices::LeaderProfile profile = devices::LeaderProfile::kUpstream;  ///< synthetic
   std::string path;   ///< csv, mcap: the file; so101: the port
   std::string topic;  ///< mcap: the topic after '#', or empty
-  std::string xr;     ///< xr: the stream's name ("figure8")
+  std::string xr;     ///< xr: the stream's name ("figure8", "pedals", "thumbsticks")
 
   bool is_file() const { return kind == StreamKind::kCsv || kind == StreamKind::kMcap; }
 };
@@ -42,7 +47,7 @@ struct StreamSpec {
 /// The syntax above, for messages and help.
 inline constexpr std::string_view kStreamSyntax =
     "synthetic[:upstream|step|chirp|sweep], csv:FILE, mcap:FILE[#TOPIC], so101:PORT, emulated[:FILE.csv], or FILE.csv / "
-    "FILE.mcap, or xr:figure8 (run only)";
+    "FILE.mcap, or xr:figure8|pedals|thumbsticks (run only)";
 
 /// Parses `text`. @throws std::exception naming `flag` and the syntax when it is none of the forms above.
 StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag);

@@ -39,7 +39,18 @@ constexpr const char* kZeroPose = "zero";
 ActionMode ParseActionMode(std::string_view name) {
   if (name == "joint") return ActionMode::kJoint;
   if (name == "task") return ActionMode::kTask;
-  TB_THROW("ParseActionMode(): action must be 'joint' or 'task', got '", name, "'");
+  if (name == "base") return ActionMode::kBase;
+  TB_THROW("ParseActionMode(): action must be 'joint' or 'task', got '", name,
+           "' (or 'base': a mobile base's root command)");
+}
+
+std::string_view ActionModeName(ActionMode mode) {
+  switch (mode) {
+    case ActionMode::kJoint: return "joint";
+    case ActionMode::kTask: return "task";
+    case ActionMode::kBase: return "base";
+  }
+  return "unknown";
 }
 
 std::vector<double> SyntheticLeaderCenter(const sim::Model& model, const devices::ProfileLeaderConfig& profile) {
@@ -151,6 +162,20 @@ void ClosedLoop::ResolveGraphEnds() {
     action_labels_ = graph_.output_node(action_id_).OutputElementLabels(graph_.output_port(action_id_));
   }
 
+  if (config_.action_mode == ActionMode::kBase) {
+    // A base has no end effector: no site, no IK.
+    TB_THROW_UNLESS(action_size_ == sim::BaseAction::kSize, "ClosedLoop(): base mode expects graph output '",
+                    config_.action_output, "' to hold 4 values [vel_x, vel_y, rot_vel_z, hip_height], got ",
+                    action_size_);
+    // Labels, when the pipeline names them (a TensorReorderer does), must be the root command's order: a swapped
+    // vel_x and vel_y would drive the base sideways and still look plausible.
+    const std::vector<std::string> expected(kBaseChannels.begin(), kBaseChannels.end());
+    TB_THROW_UNLESS(action_labels_.empty() || action_labels_ == expected, "ClosedLoop(): base mode expects graph "
+                    "output '", config_.action_output, "' in the order ", FormatNameList(expected), ", got ",
+                    FormatNameList(action_labels_));
+    base_action_.emplace(model_, config_.base);  // throws naming a missing joint or actuator
+    return;
+  }
   site_ = std::make_unique<sim::DifferentialIk>(model_, config_.task.ik);
   if (config_.action_mode == ActionMode::kJoint) {
     TB_THROW_UNLESS(!action_labels_.empty(), "ClosedLoop(): joint mode needs the action's labels; graph output '",
@@ -180,6 +205,11 @@ void ClosedLoop::ResolveLeaderJoints() {
 
 // Scored joints: every actuated follower joint that the action drives; and the end-effector chain.
 void ClosedLoop::ResolveScoredJoints() {
+  if (base_action_) {
+    // Base mode scores the base's channels, not joints; contacts of the base with the floor are still counted.
+    contacts_ = std::make_unique<sim::WorldContactCounter>(model_, config_.base.x_joint);
+    return;
+  }
   const sim::ActuatorMap actuators(model_);
   for (const sim::JointActuator& actuator : actuators.actuators()) {
     const bool driven = config_.action_mode == ActionMode::kJoint
@@ -233,8 +263,10 @@ void ClosedLoop::SizeRunBuffers() {
   const std::int64_t ticks = static_cast<std::int64_t>(std::floor(config_.duration_s * config_.control_rate_hz)) + 1;
   // What a tick records, in doubles: per scored joint the leader, command and follower series (and their validity),
   // the IK residuals, the unscored chain joints and the task target pose. Checked before anything is allocated.
+  // Base mode: the command and achieved channels and the pose.
   const double doubles_per_tick = 4.0 * static_cast<double>(scored_joints_.size()) + 2.0 +
-                                  static_cast<double>(chain_unscored_qpos_.size()) + (task_action_ ? 7.0 : 0.0) + 2.0;
+                                  static_cast<double>(chain_unscored_qpos_.size()) + (task_action_ ? 7.0 : 0.0) +
+                                  (base_action_ ? 11.0 : 0.0) + 2.0;
   const double bytes = static_cast<double>(ticks) * doubles_per_tick * sizeof(double);
   TB_THROW_UNLESS(bytes <= static_cast<double>(kMaxRunMemoryBytes), "ClosedLoop(): a run of ", config_.duration_s,
                   " s at ", config_.control_rate_hz, " Hz records ", ticks, " ticks, about ",
@@ -251,7 +283,19 @@ void ClosedLoop::SizeRunBuffers() {
   recorder.capacity_ticks = static_cast<std::size_t>(ticks);
   recorder.nominal_period_s = 1.0 / config_.control_rate_hz;
   recorder.record_leader = any_leader;
+  recorder.allow_no_joints = base_action_.has_value();
   recorder_ = std::make_unique<scoring::Recorder>(std::move(recorder));
+  if (base_action_) {
+    scoring::RecorderConfig base;
+    // Linear channels (the yaw rate is a rate: never wrapped), none pooled: their units differ.
+    for (const std::string_view channel : kBaseChannels) {
+      base.joints.push_back(scoring::JointSpec{std::string(channel), /*is_angle=*/false, /*in_aggregate=*/false, ""});
+    }
+    base.capacity_ticks = static_cast<std::size_t>(ticks);
+    base.nominal_period_s = 1.0 / config_.control_rate_hz;
+    base_recorder_ = std::make_unique<scoring::Recorder>(std::move(base));
+    base_pose_.assign(static_cast<std::size_t>(ticks) * 3, 0.0);
+  }
   ik_position_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
   ik_orientation_residual_.assign(static_cast<std::size_t>(ticks), 0.0);
   tick_events_.assign(static_cast<std::size_t>(ticks), 0);
@@ -284,7 +328,10 @@ void ClosedLoop::SizeRunBuffers() {
 
 ClosedLoop::~ClosedLoop() = default;
 
-const std::vector<std::string>& ClosedLoop::chain_joints() const { return site_->joint_names(); }
+const std::vector<std::string>& ClosedLoop::chain_joints() const {
+  static const std::vector<std::string> kNone;
+  return site_ ? site_->joint_names() : kNone;
+}
 
 // The leader in each scored joint's own units. Joint mode: the pipeline node that emits the joint's action entry as
 // an affine map of a device joint says which joint and how (so a gripper's open fraction becomes radians as the
@@ -372,7 +419,9 @@ void ClosedLoop::Run() {
   const bool at_keyframe = !at_leader && config_.initial_pose != kZeroPose;
   sim::Reset(model_, data_, at_keyframe ? std::string_view(config_.initial_pose) : std::string_view());
   if (task_action_) task_action_->Seed(data_);
+  if (base_action_) base_action_->Hold(data_);  // still until the first command: no velocity, the hip where it is
   recorder_->Clear();
+  if (base_recorder_) base_recorder_->Clear();
   std::vector<JointLimitStats> limits = std::move(stats_.limits);
   for (JointLimitStats& limit : limits) limit = JointLimitStats{.joint = std::move(limit.joint)};
   stats_ = ClosedLoopStats{.substeps = stats_.substeps, .timestep_s = stats_.timestep_s};
@@ -507,6 +556,15 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
         ++limit.ticks_beyond;
         limit.max_excess_rad = std::max(limit.max_excess_rad, excess);
       }
+    } else if (base_action_) {
+      if (!placed_) {
+        base_action_->PlaceAtHipHeight(model_, applied_action_[3], data_);
+        placed_ = true;
+        stats_.placed_at_tick = static_cast<std::int64_t>(tick_count_);
+      }
+      const sim::ActionApplyResult applied = base_action_->Apply(applied_action_, data_);
+      stats_.clamped_targets += static_cast<std::int64_t>(applied.clamped);
+      stats_.non_finite_targets += static_cast<std::int64_t>(applied.non_finite);
     } else {
       if (!placed_) PlaceAtFirstCommand(applied_action_);
       const sim::TaskActionResult result = task_action_->Apply(applied_action_, data_);
@@ -523,6 +581,9 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
         if (first_task_target_tick_ < 0) first_task_target_tick_ = static_cast<std::int64_t>(tick_count_);
       }
     }
+  } else if (base_action_) {
+    // No new command: the held one, turned by the yaw the base has now, so that "forward" stays the base's x.
+    stats_.clamped_targets += static_cast<std::int64_t>(base_action_->Refresh(data_).clamped);
   }
 
   // 5. The ghost and the physics.
@@ -563,6 +624,13 @@ void ClosedLoop::RecordTick(std::int64_t t_ns) {
     chain_unscored_[tick_count_ * unscored + u] = data.qpos(chain_unscored_qpos_[u]);
   }
   if (task_action_) task_target_[tick_count_] = current_task_target_;
+  if (base_action_) {
+    base_command_ = base_action_->commanded();
+    base_achieved_ = base_action_->Measure(data);
+    const std::array<double, 3> pose = base_action_->Pose2d(data);
+    std::copy(pose.begin(), pose.end(), base_pose_.begin() + static_cast<std::ptrdiff_t>(tick_count_ * 3));
+    base_recorder_->Record(scoring::TickRecord{.t_ns = t_ns, .command = base_command_, .follower = base_achieved_});
+  }
   recorder_->Record(scoring::TickRecord{.t_ns = t_ns,
                                         .command = command_,
                                         .follower = follower_,
@@ -572,6 +640,11 @@ void ClosedLoop::RecordTick(std::int64_t t_ns) {
 }
 
 scoring::RunScores ClosedLoop::ComputeScores() {
+  if (base_action_) {
+    scoring::RunScores scores = recorder_->Compute(config_.score_from_s);
+    scores.base = base_recorder_->Compute(config_.score_from_s).joints;
+    return scores;
+  }
   const std::size_t ticks = recorder_->num_ticks();
   const auto command = recorder_->command();
   const auto follower = recorder_->follower();

@@ -10,13 +10,15 @@
 //   1. device.Read(t)                      -> leader frame (a status, never an exception)
 //   2. device -> graph link (FaultyLink)   -> the graph's JointStateSource input, or nothing this tick
 //   3. graph.Compute(t)                    -> the "action" output
-//   4. graph -> actuator link (FaultyLink) -> JointAction (joint targets) or TaskAction (IK) writes ctrl; targets
-//      beyond a joint's range are clamped and counted per joint
+//   4. graph -> actuator link (FaultyLink) -> JointAction (joint targets), TaskAction (IK) or BaseAction (a mobile
+//      base's root command, turned into the world by the base's yaw every tick) writes ctrl; targets beyond a
+//      joint's range are clamped and counted per joint
 //   5. the ghost leader is posed from the leader's joints; `substeps` mj_step calls; warnings and contacts with
 //      the world body counted
 //   6. the recorder stores t, leader, command (ctrl) and follower (qpos) per joint; the end-effector chain's
 //      joints are kept too, and ComputeScores() turns them into poses after the run (kinematics is not the
-//      loop's job)
+//      loop's job). Base mode scores no joint: a second recorder stores the commanded and achieved base velocity
+//      in the base frame and the hip height (kBaseChannels)
 //
 // Deterministic: the same inputs and seeds give bit-identical series and scores. Nothing allocates per tick once
 // the loop is built (the recorder, links and adapters preallocate for the whole run).
@@ -35,6 +37,7 @@
 #include "sim/loop/faults.h"
 #include "sim/loop/xr_stream.h"
 #include "sim/mujoco/actuators.h"
+#include "sim/mujoco/base_action.h"
 #include "sim/mujoco/contacts.h"
 #include "sim/mujoco/ik.h"
 #include "sim/mujoco/joint_action.h"
@@ -44,10 +47,19 @@
 
 namespace tb::loop {
 
-enum class ActionMode { kJoint, kTask };
+/// kJoint: joint targets; kTask: an end-effector pose solved by IK; kBase: a mobile base's root command
+/// [vel_x, vel_y, rot_vel_z, hip_height] (velocities in the base frame; sim::BaseAction).
+enum class ActionMode { kJoint, kTask, kBase };
 
-/// Parses "joint" or "task". @throws std::exception otherwise.
+/// Parses "joint", "task" or "base". @throws std::exception otherwise.
 ActionMode ParseActionMode(std::string_view name);
+/// "joint", "task" or "base".
+std::string_view ActionModeName(ActionMode mode);
+
+/// Base mode's scored channels, in the order of the action and of the base recorder: m/s, m/s, rad/s, m.
+inline constexpr std::array<std::string_view, 4> kBaseChannels = {"vel_x", "vel_y", "rot_vel_z", "hip_height"};
+/// Their units, for reports.
+inline constexpr std::array<std::string_view, 4> kBaseChannelUnits = {"m/s", "m/s", "rad/s", "m"};
 
 struct ClosedLoopConfig {
   double duration_s = 10.0;          ///< sim time to run
@@ -60,6 +72,7 @@ struct ClosedLoopConfig {
   /// Joint mode: the action's labels. Empty: the output_order of the TensorReorderer producing the action.
   std::vector<std::string> action_labels;
   sim::TaskActionConfig task;        ///< task mode: IK, gripper mapping, X_FL and workspace scale
+  sim::BaseActionConfig base;        ///< base mode: the base's joints and actuators
   std::string leader_node = "leader";              ///< the graph's leaf that takes device frames
   std::string leader_input = "deviceio_joint_state";
   /// What the leader stream is, for messages ("--stream 'rec.csv'"); empty: "the leader device '<device id>'".
@@ -77,7 +90,8 @@ struct ClosedLoopConfig {
   std::vector<std::string> unaggregated_joints = {"gripper"};
   /// Where the follower starts: "leader" (joint mode: every scored joint at the leader's first valid sample mapped
   /// through the pipeline's affine and clamped to its range, ctrl the same; task mode: the IK solution of the first
-  /// commanded pose), "zero" (the model's qpos0) or the name of one of the scene's keyframes ("home", "rest").
+  /// commanded pose; base mode: at rest with the hip at the first command's hip_height), "zero" (the model's qpos0)
+  /// or the name of one of the scene's keyframes ("home", "rest").
   std::string initial_pose = "leader";
   /// The settle window: scores start this many seconds after the first tick (timeseries.csv keeps every tick).
   double score_from_s = 0.0;
@@ -205,8 +219,14 @@ class ClosedLoop {
     if (!task_action_ || first_task_target_tick_ < 0) return std::nullopt;
     return current_task_target_;
   }
-  /// The follower joints of the end-effector chain, in the order of the chain series below.
+  /// The follower joints of the end-effector chain, in the order of the chain series below (empty in base mode).
   const std::vector<std::string>& chain_joints() const;
+  /// Base mode: the recorder of kBaseChannels (command: what the actuators were told, in the base frame; follower:
+  /// what the base did, in its frame at the tick's end); nullptr otherwise.
+  const scoring::Recorder* base_recorder() const { return base_recorder_.get(); }
+  /// Base mode, per tick of the last run: the base's world pose at the tick's end, [x, y, yaw] (m, m, rad) row by
+  /// row; empty otherwise.
+  std::span<const double> base_pose() const { return {base_pose_.data(), base_action_ ? tick_count_ * 3 : 0}; }
   const std::vector<std::string>& action_labels() const { return action_labels_; }
 
  private:
@@ -241,6 +261,11 @@ class ClosedLoop {
   bool action_is_scalars_ = false;  // the action is a group of named scalars, not one array
   std::optional<sim::JointAction> joint_action_;
   std::optional<sim::TaskAction> task_action_;
+  std::optional<sim::BaseAction> base_action_;
+  std::unique_ptr<scoring::Recorder> base_recorder_;  // base mode: kBaseChannels
+  sim::BaseVector base_command_{};                    // base mode, per-tick scratch
+  sim::BaseVector base_achieved_{};
+  std::vector<double> base_pose_;                     // base mode: ticks x [x, y, yaw], sized for the whole run
   std::unique_ptr<sim::DifferentialIk> site_;  // the end-effector site's kinematics, for scoring (joint mode too)
   std::unique_ptr<sim::WorldContactCounter> contacts_;
   struct Ghost;

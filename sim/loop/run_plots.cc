@@ -132,6 +132,73 @@ std::string SummaryPlot(const std::filesystem::path& dir, const scoring::RunScor
   return s.str();
 }
 
+// Base mode (no joint is scored, so the joint plots would have no column to draw and gnuplot would refuse them): the
+// same four files hold the base's channels, their errors, the base's path on the floor and the per-channel scores.
+std::string BaseChannelsPlot(const std::filesystem::path& dir, const std::string& csv) {
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[0], kPanelHeightPx * static_cast<int>(kBaseChannels.size()) + 40);
+  s << "set multiplot layout " << kBaseChannels.size() << ",1 title 'base: command and achieved (base frame)'\n";
+  for (std::size_t c = 0; c < kBaseChannels.size(); ++c) {
+    const std::string channel(kBaseChannels[c]);
+    s << "set title " << Quote(channel) << "\nset ylabel " << Quote(std::string(kBaseChannelUnits[c])) << "\n";
+    if (c + 1 == kBaseChannels.size()) s << "set xlabel 's'\n";
+    s << "plot " << csv << " using 't_s':'command_" << channel << "' with lines title 'command', " << csv
+      << " using 't_s':'achieved_" << channel << "' with lines title 'achieved'\n";
+  }
+  s << "unset multiplot\nunset xlabel\n";
+  return s.str();
+}
+
+std::string BaseErrorsPlot(const std::filesystem::path& dir, const std::string& csv) {
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[1], kPanelHeightPx * static_cast<int>(kBaseChannels.size()) + 40);
+  s << "set multiplot layout " << kBaseChannels.size() << ",1 title 'base: command - achieved; marks: ticks with "
+       "events'\nset y2range [0:1]\nunset y2tics\n";
+  constexpr std::array<std::pair<int, const char*>, 3> kEvents = {
+      {{kEventDroppedSample, "dropped sample"}, {kEventClampedTarget, "clamped target"},
+       {kEventInvalidSample, "invalid sample"}}};
+  for (std::size_t c = 0; c < kBaseChannels.size(); ++c) {
+    const std::string channel(kBaseChannels[c]);
+    s << "set title " << Quote(channel) << "\nset ylabel " << Quote(std::string(kBaseChannelUnits[c])) << "\n";
+    if (c + 1 == kBaseChannels.size()) s << "set xlabel 's'\n";
+    s << "plot " << csv << " using 't_s':(column('command_" << channel << "')-column('achieved_" << channel
+      << "')) with lines title 'error'";
+    for (std::size_t e = 0; e < kEvents.size(); ++e) {
+      s << ", " << csv << " using 't_s':((int(column('events')) & " << kEvents[e].first << ") ? "
+        << 0.04 + 0.05 * static_cast<double>(e) << " : NaN) axes x1y2 with points pt 7 ps 0.4 title "
+        << Quote(kEvents[e].second);
+    }
+    s << "\n";
+  }
+  s << "unset multiplot\nunset xlabel\nset y2tics\nunset y2range\n";
+  return s.str();
+}
+
+std::string BasePathPlot(const std::filesystem::path& dir, const std::string& csv) {
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[2], 3 * kPanelHeightPx);
+  s << "set title 'base: path on the floor (world frame)'\nset size ratio -1\nset xlabel 'x (m)'\n"
+    << "set ylabel 'y (m)'\nplot " << csv << " using 'base_x':'base_y' with lines title 'base'\n"
+    << "set size noratio\nunset xlabel\n";
+  return s.str();
+}
+
+std::string BaseSummaryPlot(const std::filesystem::path& dir, const scoring::RunScores& scores) {
+  std::ostringstream s;
+  BeginPng(s, dir / kRunPlotFiles[3], 2 * kPanelHeightPx);
+  s << "$summary << EOD\nchannel rmse p95\n";
+  for (std::size_t c = 0; c < scores.base.size(); ++c) {
+    const scoring::ErrorStats& e = scores.base[c].command_vs_follower.error;
+    s << scores.base[c].name << "(" << (c < kBaseChannelUnits.size() ? kBaseChannelUnits[c] : "") << ") " << e.rmse
+      << " " << e.p95_abs << "\n";
+  }
+  s << "EOD\nset datafile separator whitespace\nset title 'base: tracking error per channel (its unit)'\n"
+    << "set ylabel ''\nset style data histograms\nset style histogram clustered gap 1\n"
+    << "set style fill solid 0.8 border -1\nset yrange [0:*]\n"
+    << "plot $summary using 2:xtic(1) title 'RMSE', '' using 3 title 'p95'\n";
+  return s.str();
+}
+
 // Runs gnuplot with `script` on its stdin; returns its stderr and exit status.
 std::pair<int, std::string> RunGnuplot(const std::string& script) {
   // gnuplot's stdin is a socket, not a pipe, so that writing to a gnuplot that died is an error (MSG_NOSIGNAL), not
@@ -205,8 +272,12 @@ void WriteRunPlots(const std::filesystem::path& directory, const ClosedLoop& loo
   TB_THROW_UNLESS(std::filesystem::exists(csv_path), "WriteRunPlots(): '", csv_path.string(),
                   "' does not exist; write the run's outputs first");
   const std::string csv = Quote(csv_path.string());
-  const std::string script = JointsPlot(directory, loop, csv) + ErrorsPlot(directory, loop, csv) +
-                             EePlot(directory, loop, csv) + SummaryPlot(directory, scores);
+  const std::string script =
+      loop.base_recorder() != nullptr
+          ? BaseChannelsPlot(directory, csv) + BaseErrorsPlot(directory, csv) + BasePathPlot(directory, csv) +
+                BaseSummaryPlot(directory, scores)
+          : JointsPlot(directory, loop, csv) + ErrorsPlot(directory, loop, csv) + EePlot(directory, loop, csv) +
+                SummaryPlot(directory, scores);
   const auto [status, errors] = RunGnuplot(script);
   TB_THROW_UNLESS(status != 127, "WriteRunPlots(): gnuplot is not installed (apt-get install gnuplot-nox)");
   // gnuplot reading a script from a pipe stops at its first error with status 1; warnings alone do not fail.

@@ -71,6 +71,20 @@ json ToJson(const scoring::RunScores& scores) {
               {"aggregate_leader_vs_follower",
                scores.aggregate_leader_vs_follower ? ToJson(*scores.aggregate_leader_vs_follower) : json()}};
   if (scores.ee) out["ee"] = ToJson(*scores.ee);
+  if (!scores.base.empty()) {
+    // scores.base.<channel>: the ErrorStats of command - achieved (the channel's unit), its lag and the RMSE left
+    // once the lag is taken out, as a joint's command_vs_follower but flat, so criteria read scores.base.vel_x.rmse.
+    json base = json::object();
+    for (std::size_t c = 0; c < scores.base.size(); ++c) {
+      const scoring::TrackingScores& tracking = scores.base[c].command_vs_follower;
+      json channel = ToJson(tracking.error);
+      channel["unit"] = c < kBaseChannelUnits.size() ? std::string(kBaseChannelUnits[c]) : std::string();
+      channel["lag"] = ToJson(tracking.lag);
+      channel["lag_compensated_rmse"] = tracking.lag_compensated_rmse;
+      base[scores.base[c].name] = std::move(channel);
+    }
+    out["base"] = std::move(base);
+  }
   if (scores.ee_vs_unclamped_target) out["ee_vs_unclamped_target"] = ToJson(*scores.ee_vs_unclamped_target);
   const scoring::CadenceStats& c = scores.cadence;
   out["cadence"] = {{"num_intervals", c.num_intervals}, {"nominal_period_s", c.nominal_period_s},
@@ -156,7 +170,14 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
     if (has_leader) out << ",leader_" << joint;
     out << ",command_" << joint << ",follower_" << joint;
   }
-  out << ",ee_position_error_mm,ee_orientation_error_deg";
+  const scoring::Recorder* base = loop.base_recorder();
+  if (base != nullptr) {
+    // Base mode: commanded and achieved per channel (base frame; m/s, rad/s, m), then the base's world pose.
+    for (const std::string_view channel : kBaseChannels) out << ",command_" << channel << ",achieved_" << channel;
+    out << ",base_x,base_y,base_yaw";
+  } else {
+    out << ",ee_position_error_mm,ee_orientation_error_deg";
+  }
   std::span<const Pose> unclamped = recorder.ee_unclamped_target();
   if (!unclamped.empty()) out << ",ee_unclamped_position_error_mm";
   const bool task = loop.config().action_mode == ActionMode::kTask;
@@ -176,7 +197,14 @@ std::string TimeseriesCsv(const ClosedLoop& loop) {
       if (has_leader) out << ',' << leader(row, col);
       out << ',' << command(row, col) << ',' << follower(row, col);
     }
-    if (!target.empty()) {
+    if (base != nullptr) {
+      const auto base_command = base->command();
+      const auto base_achieved = base->follower();
+      for (Eigen::Index c = 0; c < static_cast<Eigen::Index>(kBaseChannels.size()); ++c) {
+        out << ',' << base_command(row, c) << ',' << base_achieved(row, c);
+      }
+      for (std::size_t i = 0; i < 3; ++i) out << ',' << loop.base_pose()[k * 3 + i];
+    } else if (!target.empty()) {
       out << ',' << scoring::PositionErrorMm(target[k], achieved[k]) << ','
           << scoring::OrientationErrorDeg(target[k], achieved[k]);
     } else {
@@ -216,7 +244,7 @@ RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDesc
   for (const auto& [key, value] : description) run[key] = value;
   run["duration_s"] = config.duration_s;
   run["control_rate_hz"] = config.control_rate_hz;
-  run["action_mode"] = config.action_mode == ActionMode::kJoint ? "joint" : "task";
+  run["action_mode"] = std::string(ActionModeName(config.action_mode));
   run["action_output"] = config.action_output;
   run["action_labels"] = loop.action_labels();
   run["scored_joints"] = loop.scored_joints();
@@ -301,6 +329,29 @@ std::string FormatSummary(const ClosedLoop& loop, const scoring::RunScores& scor
   }
   out << "; scored from " << Format("%.3g", scores.score_from_s) << " s (" << scores.num_ticks << " of " << s.ticks
       << " ticks)\n";
+  if (!scores.base.empty()) {
+    // Base mode: no joint is scored; one row per channel of the root command, in its own unit.
+    out << "base channel    command->achieved                         unit    lag ms (corr)\n"
+        << "                rmse      mae       max       p95\n";
+    for (std::size_t c = 0; c < scores.base.size(); ++c) {
+      const scoring::TrackingScores& t = scores.base[c].command_vs_follower;
+      char label[32];
+      std::snprintf(label, sizeof(label), "%-14s", scores.base[c].name.c_str());
+      char unit[16];
+      std::snprintf(unit, sizeof(unit), "%-6s", c < kBaseChannelUnits.size() ? kBaseChannelUnits[c].data() : "");
+      out << label << Format("%9.4f", t.error.rmse) << Format(" %9.4f", t.error.mae)
+          << Format(" %9.4f", t.error.max_abs) << Format(" %9.4f", t.error.p95_abs) << "   " << unit << "  "
+          << LagCell(t.lag) << '\n';
+    }
+    out << "ticks " << s.ticks << " x " << s.substeps << " substeps; frames to graph " << s.frames_to_graph
+        << ", actions applied " << s.actions_applied << "; dropped device/actuator samples " << s.device_link.dropped
+        << "/" << s.actuator_link.dropped << "; clamped targets " << s.clamped_targets << "; non-finite targets "
+        << s.non_finite_targets << "; ticks touching the world " << s.world_contact_ticks;
+    std::int64_t base_warnings = 0;
+    for (std::int64_t w : s.mujoco_warnings) base_warnings += w;
+    out << "; MuJoCo warnings " << base_warnings << "\n";
+    return out.str();
+  }
   const bool has_leader = scores.aggregate_leader_vs_follower.has_value();
   out << "joint           command->follower (mrad)             lag ms (corr)";
   if (has_leader) out << "      leader->follower";

@@ -111,7 +111,8 @@ Eigen::MatrixXd Positions(std::span<const Pose> poses) {
 }  // namespace
 
 Recorder::Recorder(RecorderConfig config) : config_(std::move(config)) {
-  TB_THROW_UNLESS(!config_.joints.empty(), "Recorder(): no joints configured; expected at least one JointSpec");
+  TB_THROW_UNLESS(!config_.joints.empty() || config_.allow_no_joints,
+                  "Recorder(): no joints configured; expected at least one JointSpec");
   std::set<std::string> seen;
   for (const JointSpec& joint : config_.joints) {
     TB_THROW_UNLESS(!joint.name.empty(), "Recorder(): a joint has an empty name");

@@ -45,6 +45,9 @@ struct RecorderConfig {
   std::size_t capacity_ticks = 0;    ///< ticks preallocated; Record() beyond this throws
   double nominal_period_s = 0.0;     ///< control period, s, > 0 (for the cadence)
   bool record_leader = false;        ///< each tick carries the leader in the joints' order and units
+  /// A run scored on other channels (a mobile base's velocities, in a Recorder of their own) records only its clock
+  /// and cadence here: `joints` may then be empty.
+  bool allow_no_joints = false;
   ScoringConfig scoring;
 };
 
@@ -103,14 +106,17 @@ struct RunScores {
   /// The unclamped target (where the leader asked for, beyond the follower's range or not) vs achieved, when given.
   std::optional<PoseScores> ee_vs_unclamped_target;
   CadenceStats cadence;
+  /// A mobile-base run: per channel (vel_x, vel_y, rot_vel_z, hip_height), command vs achieved in the base frame
+  /// (m/s, rad/s, m); empty otherwise. Filled by the loop from a Recorder of those channels.
+  std::vector<JointScores> base;
 };
 
 /// Records a run tick by tick and scores it.
 class Recorder {
  public:
   /// Allocates every buffer for config.capacity_ticks ticks.
-  /// @throws std::exception if there are no joints, a joint name is empty or repeated, capacity_ticks is 0 or
-  ///         nominal_period_s is not > 0.
+  /// @throws std::exception if there are no joints (unless allow_no_joints), a joint name is empty or repeated,
+  ///         capacity_ticks is 0 or nominal_period_s is not > 0.
   explicit Recorder(RecorderConfig config);
 
   /// Appends one tick. Does not allocate.
