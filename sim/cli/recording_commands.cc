@@ -292,7 +292,10 @@ void RunConvert(const ConvertOptions& options) {
   const StreamSpec in = ParseStreamSpec(options.in, "convert: IN");
   const StreamSpec out = ParseStreamSpec(options.out, "convert: OUT");
   CheckOutputIsNotAnInput("convert", {"OUT", out.path}, {{"IN", in.path}});
-  TB_USAGE_UNLESS(in.is_file() && out.is_file() && in.kind != out.kind, "convert: cannot convert '", options.in,
+  const auto is_joint_trace = [](const StreamSpec& spec) {
+    return spec.kind == StreamKind::kCsv || spec.kind == StreamKind::kMcap;
+  };
+  TB_USAGE_UNLESS(is_joint_trace(in) && is_joint_trace(out) && in.kind != out.kind, "convert: cannot convert '", options.in,
                   "' to '", options.out, "'; supported: CSV -> MCAP and MCAP -> CSV");
   if (in.kind == StreamKind::kCsv) {
     devices::CsvTraceOptions csv;

@@ -381,7 +381,7 @@ void RunClosedLoop(RunOptions options) {
   if (stream_spec.kind == StreamKind::kXr) {
     TB_USAGE_UNLESS(options.bus_drop == 0 && options.bus_corrupt == 0,
                     "teleopbench run: --bus-drop and --bus-corrupt act on the emulated bus: use --stream emulated");
-    xr = MakeXrStream(stream_spec);
+    xr = MakeXrStream(stream_spec, options.strict);
     loop_holder = std::make_unique<loop::ClosedLoop>(options.loop, *xr, graph, model);
   } else {
     leader = MakeStream(options, model);

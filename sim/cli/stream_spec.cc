@@ -4,6 +4,8 @@
 
 #include "devices/feetech/calibration.h"
 #include "devices/feetech/emulated_leader.h"
+#include "devices/replay/xr_trace.h"
+#include "sim/cli/xr_frames.h"
 #include "devices/feetech/so101_leader.h"
 #include "devices/replay/csv_trace.h"
 #include "devices/replay/joint_trace.h"
@@ -58,11 +60,17 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
     spec.kind = StreamKind::kEmulated;
     spec.path = std::string(argument);  // a CSV recording the bus's servos replay; empty: the synthetic leader
   } else if (kind == "xr") {
-    need_argument("a stream name (figure8, pedals or thumbsticks)");
-    TB_USAGE_UNLESS(argument == "figure8" || argument == "pedals" || argument == "thumbsticks", flag, " '", text,
-                    "': unknown XR stream '", argument, "'; expected xr:figure8, xr:pedals or xr:thumbsticks");
+    need_argument("a stream name (figure8, pedals or thumbsticks) or a recording (FILE.mcap, FILE.jsonl)");
     spec.kind = StreamKind::kXr;
-    spec.xr = std::string(argument);
+    if (EndsWith(argument, ".mcap") || EndsWith(argument, ".jsonl")) {
+      spec.xr = EndsWith(argument, ".mcap") ? "mcap" : "frames";
+      spec.path = std::string(argument);
+    } else {
+      TB_USAGE_UNLESS(argument == "figure8" || argument == "pedals" || argument == "thumbsticks", flag, " '", text,
+                      "': unknown XR stream '", argument,
+                      "'; expected xr:figure8, xr:pedals, xr:thumbsticks, xr:FILE.mcap or xr:FILE.jsonl");
+      spec.xr = std::string(argument);
+    }
   } else if (EndsWith(text, ".csv")) {
     spec.kind = StreamKind::kCsv;
     spec.path = std::string(text);
@@ -115,8 +123,17 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
   TB_THROW("MakeLeaderDevice(): unknown stream kind");
 }
 
-std::unique_ptr<loop::XrStream> MakeXrStream(const StreamSpec& spec) {
+std::unique_ptr<loop::XrStream> MakeXrStream(const StreamSpec& spec, bool strict) {
   TB_THROW_UNLESS(spec.kind == StreamKind::kXr, "MakeXrStream(): not an xr: stream");
+  if (spec.xr == "mcap") {
+    devices::XrTrace trace = devices::LoadXrTrace(spec.path, devices::XrTraceOptions{.strict = strict});
+    if (!trace.recovery_note.empty()) {
+      std::fprintf(stderr, "teleopbench: warning: %s; using what was kept (--strict refuses such a file)\n",
+                   trace.recovery_note.c_str());
+    }
+    return std::make_unique<loop::XrReplay>(std::move(trace), "xr:" + spec.path);
+  }
+  if (spec.xr == "frames") return std::make_unique<XrFramesReplay>(spec.path);
   if (spec.xr == "pedals") return std::make_unique<loop::PedalStream>();
   if (spec.xr == "thumbsticks") return std::make_unique<loop::ThumbstickStream>();
   TB_THROW_UNLESS(spec.xr == "figure8", "MakeXrStream(): unknown XR stream '", spec.xr,

@@ -16,6 +16,9 @@
 //                         Generic3AxisPedalSource "pedals")
 //     xr:thumbsticks      both controllers' thumbsticks: forward, strafe, yaw, hip down and up, forward
 //                         (loop::ThumbstickStream; a ControllersSource "controllers")
+//     xr:FILE.mcap        an XR recording in Isaac Teleop's layouts, replayed into the XR sources it has
+//                         (loop::XrReplay)
+//     xr:FILE.jsonl       a frames file (the `retarget` format) replayed into the graph's leaves (XrFramesReplay)
 //
 // Anything else is an error naming the flag and this syntax: a file with another extension is not guessed at.
 
@@ -39,15 +42,17 @@ struct StreamSpec {
   devices::LeaderProfile profile = devices::LeaderProfile::kUpstream;  ///< synthetic
   std::string path;   ///< csv, mcap: the file; so101: the port
   std::string topic;  ///< mcap: the topic after '#', or empty
-  std::string xr;     ///< xr: the stream's name ("figure8", "pedals", "thumbsticks")
+  std::string xr;     ///< xr: the stream's name ("figure8", "pedals", "thumbsticks"), or "mcap" / "frames" (path)
 
-  bool is_file() const { return kind == StreamKind::kCsv || kind == StreamKind::kMcap; }
+  bool is_file() const {
+    return kind == StreamKind::kCsv || kind == StreamKind::kMcap || (kind == StreamKind::kXr && !path.empty());
+  }
 };
 
 /// The syntax above, for messages and help.
 inline constexpr std::string_view kStreamSyntax =
     "synthetic[:upstream|step|chirp|sweep], csv:FILE, mcap:FILE[#TOPIC], so101:PORT, emulated[:FILE.csv], or FILE.csv / "
-    "FILE.mcap, or xr:figure8|pedals|thumbsticks (run only)";
+    "FILE.mcap, or xr:figure8|pedals|thumbsticks|FILE.mcap|FILE.jsonl (run only)";
 
 /// Parses `text`. @throws std::exception naming `flag` and the syntax when it is none of the forms above.
 StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag);
@@ -71,7 +76,8 @@ void WarnIfRecovered(const devices::JointTrace& trace);
 /// @throws UsageError for an XR stream (it drives no leader arm; see MakeXrStream).
 std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, const StreamOptions& options);
 
-/// The XR stream an `xr:` spec names. @throws std::exception for another kind.
-std::unique_ptr<loop::XrStream> MakeXrStream(const StreamSpec& spec);
+/// The XR stream an `xr:` spec names; recordings are loaded here (`strict`: an MCAP file cut short is refused rather
+/// than used as far as it goes, with a warning). @throws std::exception for another kind, or naming the file.
+std::unique_ptr<loop::XrStream> MakeXrStream(const StreamSpec& spec, bool strict);
 
 }  // namespace tb::cli

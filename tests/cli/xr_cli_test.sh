@@ -38,4 +38,59 @@ near([out["trihands"]["l_index_proximal"], out["trihands"]["r_index_proximal"]],
 assert out["head"]["head_is_tracked"] is True
 PY
 
+# XR runs of the loop. The synthetic controller through the SO-101 clutch pipeline, and the same controller recorded
+# to MCAP at the loop's rate and replayed: the same run, tick for tick.
+clutch="$src/scenes/pipelines/so101_xr_clutch.yaml"
+common=(--scene so101_follower --pipeline "$clutch" --action task --duration 6 --quiet)
+"$bin" run --stream xr:figure8 "${common[@]}" --out "$work/live" || fail "run --stream xr:figure8 exited with $?"
+"$bin" record --device xr:figure8 --rate 100 --duration 6 --out "$work/figure8.mcap" 2>"$work/record.err" ||
+  fail "record --device xr:figure8 exited with $?: $(cat "$work/record.err")"
+"$bin" inspect "$work/figure8.mcap" >"$work/inspect.txt" || fail "inspect of the XR recording exited with $?"
+grep -q "controllers/right_controller_tracked" "$work/inspect.txt" || fail "no controller topic: $(cat "$work/inspect.txt")"
+"$bin" run --stream "xr:$work/figure8.mcap" "${common[@]}" --out "$work/replayed" ||
+  fail "run --stream xr:FILE.mcap exited with $?"
+cmp -s "$work/live/timeseries.csv" "$work/replayed/timeseries.csv" || fail "the replayed recording differs from the live run"
+
+# A frames file (the retarget format) replayed into the same pipeline: a controller squeezed from 0.5 s and carried
+# 5 cm along x in 1 s, then released.
+python3 - "$work/frames.jsonl" <<'PY'
+import json, sys
+with open(sys.argv[1], "w") as out:
+    for k in range(301):
+        t = k * 0.01
+        x = 0.05 * min(max(t - 1.0, 0.0), 1.0)
+        c = {"controller_grip_position": [x, 0, 0], "controller_grip_orientation": [0, 0, 0, 1],
+             "controller_grip_is_valid": True, "controller_aim_position": [x, 0, 0],
+             "controller_aim_orientation": [0, 0, 0, 1], "controller_aim_is_valid": True,
+             "controller_primary_click": 0, "controller_secondary_click": 0, "controller_thumbstick_x": 0,
+             "controller_thumbstick_y": 0, "controller_thumbstick_click": 0, "controller_menu_click": 0,
+             "controller_squeeze_value": 1 if 0.5 <= t < 2.5 else 0, "controller_trigger_value": 0}
+        out.write(json.dumps({"t_ns": k * 10_000_000,
+                              "inputs": {"controllers": {"deviceio_controller_right": c}}}) + "\n")
+PY
+"$bin" run --stream "xr:$work/frames.jsonl" --scene so101_follower --pipeline "$clutch" --action task --duration 3 \
+  --quiet --out "$work/frames_run" || fail "run --stream xr:FILE.jsonl exited with $?"
+python3 - "$work/frames_run/report.json" <<'PY' || fail "the frames run's scores are wrong"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["stats"]["ik_not_converged"] == 0, r["stats"]
+assert r["scores"]["ee"]["target_max_step_mm"] < 1.0, r["scores"]["ee"]   # 5 cm in 1 s: 0.5 mm per tick
+assert r["scores"]["ee"]["position_mm"]["p95_abs"] < 2.0, r["scores"]["ee"]
+PY
+
+# Bad XR streams: one line each, naming the file or the line.
+status=0
+"$bin" run --stream "xr:$work/missing.mcap" "${common[@]}" --out "$work/missing" 2>"$work/missing.err" || status=$?
+[[ $status -ne 0 ]] || fail "a missing recording exited with 0"
+grep -qF "missing.mcap" "$work/missing.err" || fail "missing recording: $(cat "$work/missing.err")"
+sed '2s/controllers/hands/' "$work/frames.jsonl" >"$work/bad.jsonl"
+status=0
+"$bin" run --stream "xr:$work/bad.jsonl" "${common[@]}" --out "$work/bad" 2>"$work/bad.err" || status=$?
+[[ $status -ne 0 && ! -e "$work/bad" ]] || fail "a bad frames file exited with $status"
+grep -qF "bad.jsonl:2:" "$work/bad.err" || fail "bad frames file: $(cat "$work/bad.err")"
+status=0
+"$bin" run --stream xr:joystick "${common[@]}" --out "$work/joystick" 2>"$work/joystick.err" || status=$?
+[[ $status -eq 2 ]] || fail "an unknown XR stream exited with $status"
+grep -qF "unknown XR stream 'joystick'" "$work/joystick.err" || fail "unknown XR stream: $(cat "$work/joystick.err")"
+
 echo "xr_cli: OK"
