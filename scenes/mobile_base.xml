@@ -56,6 +56,8 @@
     <light pos="0 0 4" dir="0 0 -1"/>
     <geom name="floor" type="plane" size="10 10 0.05" material="grid"/>
     <camera name="overview" pos="-3 -3 2.5" xyaxes="1 -1 0 0.4 0.4 1"/>
+    <!-- "front", the camera teleopbench run films by default: the base from ahead of the start, the floor in view. -->
+    <camera name="front" pos="3 0 1.6" xyaxes="0 1 0 -0.45 0 0.9"/>
 
     <body name="base" pos="0 0 0">
       <joint name="base_x" type="slide" axis="1 0 0"/>

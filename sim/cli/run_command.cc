@@ -358,11 +358,6 @@ void RunClosedLoop(RunOptions options) {
   ParseFlagValue("teleopbench run", [&] { loop::CheckRunOutputFolder(options.out, "--out"); });
 
   const bool capturing = options.video || options.frames;
-  // The capture's HUD and overlays are the arm's (joint errors, the end-effector target): not drawn for a base yet.
-  TB_USAGE_UNLESS(!capturing || options.loop.action_mode != loop::ActionMode::kBase,
-                  "teleopbench run: --video and --frames are not available with --action base yet (the default "
-                  "scenario turns --video on: pass --video=false, or run a base scenario such as "
-                  "tests/scenarios/mobile_base_foot_pedal.yaml); use --plots");
   std::optional<loop::CaptureConfig> capture_config;
   if (capturing) capture_config = MakeCaptureConfig(options);
   options.loop.pose_ghost = options.loop.pose_ghost || (capturing && !options.no_ghost);

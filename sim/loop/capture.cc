@@ -43,16 +43,20 @@ RunCapture::~RunCapture() = default;
 void RunCapture::OnRunStart(const ClosedLoop& loop) {
   next_frame_ = 0;
   last_events_ = {};
-  site_.emplace(*model_, loop.config().task.ik);
+  // A mobile base has no end-effector chain: its HUD shows the base's channels only.
+  site_.reset();
   chain_scored_.clear();
-  for (const std::string& joint : site_->joint_names()) {
-    const auto found = std::find(loop.scored_joints().begin(), loop.scored_joints().end(), joint);
-    chain_scored_.push_back(found == loop.scored_joints().end()
-                                ? -1
-                                : static_cast<int>(found - loop.scored_joints().begin()));
+  if (loop.config().action_mode != ActionMode::kBase) {
+    site_.emplace(*model_, loop.config().task.ik);
+    for (const std::string& joint : site_->joint_names()) {
+      const auto found = std::find(loop.scored_joints().begin(), loop.scored_joints().end(), joint);
+      chain_scored_.push_back(found == loop.scored_joints().end()
+                                  ? -1
+                                  : static_cast<int>(found - loop.scored_joints().begin()));
+    }
+    q_target_.assign(site_->num_joints(), 0.0);
+    q_now_.assign(site_->num_joints(), 0.0);
   }
-  q_target_.assign(site_->num_joints(), 0.0);
-  q_now_.assign(site_->num_joints(), 0.0);
   if (!config_.frames_dir.empty()) {
     std::error_code error;
     std::filesystem::create_directories(config_.frames_dir, error);
@@ -97,9 +101,11 @@ void RunCapture::ComposeHud(const ClosedLoop& loop, const sim::Data& data, std::
     Append(labels_, l, "%s\n", joints[j].c_str());
     Append(values_, v, "%+.2f deg\n", error * kDegPerRad);
   }
-  const auto [ee_position_m, ee_angle_rad] = EndEffectorError(loop, data);
-  Append(labels_, l, "end effector\n");
-  Append(values_, v, "%.1f mm %.1f deg\n", ee_position_m * 1e3, ee_angle_rad * kDegPerRad);
+  if (site_) {
+    const auto [ee_position_m, ee_angle_rad] = EndEffectorError(loop, data);
+    Append(labels_, l, "end effector\n");
+    Append(values_, v, "%.1f mm %.1f deg\n", ee_position_m * 1e3, ee_angle_rad * kDegPerRad);
+  }
   const ClosedLoopStats& stats = loop.stats();
   const std::array<std::int64_t, 4> events = {
       loop.device_link_counters().dropped,

@@ -78,6 +78,11 @@ assert r["scores"]["ee"]["target_max_step_mm"] < 1.0, r["scores"]["ee"]   # 5 cm
 assert r["scores"]["ee"]["position_mm"]["p95_abs"] < 2.0, r["scores"]["ee"]
 PY
 
+# A mobile-base run is filmed too (its HUD has the base's channels, no end effector).
+"$bin" run "$src/tests/scenarios/mobile_base_foot_pedal.yaml" --duration 2 --video --size 64x48 --fps 10 --quiet \
+  --out "$work/base_video" || fail "a base run with --video exited with $?"
+[[ -s "$work/base_video/video.mp4" ]] || fail "the base run wrote no video"
+
 # Bad XR streams: one line each, naming the file or the line.
 status=0
 "$bin" run --stream "xr:$work/missing.mcap" "${common[@]}" --out "$work/missing" 2>"$work/missing.err" || status=$?
