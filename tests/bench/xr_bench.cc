@@ -84,7 +84,12 @@ const XrCase kCases[] = {
     {"SO101Clutch", "SO101ClutchRetargeter", "{}", "ee_pose"},
     {"SO101Gripper", "SO101GripperRetargeter", "{}", "gripper_command"},
     {"TriHand", "TriHandMotionControllerRetargeter", "{hand_joint_names: [a, b, c, d, e, f, g]}", "hand_joints"},
+    {"TriHandBiManual", "TriHandBiManualMotionControllerRetargeter",
+     "{left_hand_joint_names: [a, b, c, d, e, f, g], right_hand_joint_names: [h, i, j, k, l, m, n], "
+     "target_joint_names: [a, b, c, d, e, f, g, h, i, j, k, l, m, n]}",
+     "hand_joints"},
     {"LocomotionRootCmd", "LocomotionRootCmdRetargeter", "{}", "root_command"},
+    {"LocomotionFixedRootCmd", "LocomotionFixedRootCmdRetargeter", "{}", "root_command"},
     {"FootPedalRootCmd", "FootPedalRootCmdRetargeter", "{}", "root_command"},
     {"ControllerTransform", "ControllerTransform", "{}", "controller_right"},
 };
