@@ -92,6 +92,7 @@ void RecordXrFigureEight(const RecordOptions& options) {
   TB_USAGE_UNLESS(options.calibration.empty(), "record: --calibration is for a leader arm, not xr:figure8");
   loop::FigureEightController controller;
   mcap::XrRecorderOptions recorder_options;
+  recorder_options.head = recorder_options.hands = recorder_options.pedals = false;  // only controllers: no empty channels
   recorder_options.writer.compression = options.compression;
   mcap::XrRecorder recorder(options.out, recorder_options);
   const auto duration_ns = static_cast<std::int64_t>(options.duration_s * 1e9);

@@ -61,7 +61,7 @@ function sameMessage(a, b) {
   return a.data.every((byte, i) => byte === b.data[i]);
 }
 
-async function read(path, expected) {
+async function read(path, expected, schemaName = "core.JointStateOutputRecord") {
   const bytes = new Uint8Array(await readFile(path));
   const stream = await readStream(bytes);
   const { reader, messages } = await readIndexed(bytes);
@@ -75,7 +75,7 @@ async function read(path, expected) {
   for (const channel of reader.channelsById.values()) {
     const schema = reader.schemasById.get(channel.schemaId);
     if (channel.messageEncoding !== "flatbuffer") fail(`channel ${channel.topic}: encoding ${channel.messageEncoding}`);
-    if (schema?.name !== "core.JointStateOutputRecord" || schema.encoding !== "flatbuffer") {
+    if (schema?.name !== schemaName || schema.encoding !== "flatbuffer") {
       fail(`channel ${channel.topic}: schema ${schema?.name} / ${schema?.encoding}`);
     }
     if (String.fromCharCode(...schema.data.subarray(4, 8)) !== "BFBS") fail("schema data is not a .bfbs");
@@ -113,9 +113,9 @@ async function copy(input, output) {
 
 const [command, ...args] = process.argv.slice(2);
 try {
-  if (command === "read" && args.length === 2) await read(args[0], Number(args[1]));
+  if (command === "read" && (args.length === 2 || args.length === 3)) await read(args[0], Number(args[1]), args[2]);
   else if (command === "copy" && args.length === 2) await copy(args[0], args[1]);
-  else fail("usage: interop.mjs read FILE EXPECTED_MESSAGES | copy IN OUT");
+  else fail("usage: interop.mjs read FILE EXPECTED_MESSAGES [SCHEMA] | copy IN OUT");
 } catch (error) {
   fail(error?.message ?? String(error));
 }

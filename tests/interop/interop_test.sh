@@ -28,4 +28,14 @@ node "$work/interop.mjs" copy "$work/ours_none.mcap" "$work/theirs.mcap"
 "$teleopbench" inspect "$work/theirs.mcap" | grep -q "status:   complete, indexed"
 "$teleopbench" convert "$work/theirs.mcap" "$work/theirs.csv"
 cmp "$work/theirs.csv" "$csv"
+
+# An XR recording (Isaac Teleop's controller record layout): 101 samples of the synthetic controller on the plain and
+# the tracked topic, read by both @mcap/core readers; copied by @mcap/core's writer and replayed by teleopbench into
+# the SO-101 clutch pipeline.
+"$teleopbench" record --device xr:figure8 --rate 100 --duration 1 --out "$work/ours_xr.mcap" 2>/dev/null
+node "$work/interop.mjs" read "$work/ours_xr.mcap" 202 core.ControllerSnapshotRecord
+node "$work/interop.mjs" copy "$work/ours_xr.mcap" "$work/theirs_xr.mcap"
+"$teleopbench" run --stream "xr:$work/theirs_xr.mcap" --scene so101_follower --action task \
+  --pipeline "$source_dir/scenes/pipelines/so101_xr_clutch.yaml" --duration 1 --quiet --out "$work/theirs_xr_run"
+grep -q '"frames_to_graph": 101' "$work/theirs_xr_run/report.json"
 echo "interop_test.sh: ok"
