@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "retarget/core/error.h"
+#include "retarget/graph/standard_groups.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "sim/scoring/pose_metrics.h"
 #include "sim/loop/closed_loop.h"
@@ -137,6 +138,59 @@ TEST(XrLoopTest, ARecordedControllerReplaysAsTheLiveStream) {
   EXPECT_THAT([&] { unread.Bind(joints); },
               ThrowsMessage<Error>(HasSubstr("xr:figure8.mcap: the pipeline reads none of the recorded XR devices "
                                              "[controller_right]")));
+}
+
+// Hands, head and pedals replay too: each recorded device into its source's leaf, every slot, on the recording's
+// clock from its first sample; absent before a device's first sample and while it is recorded inactive.
+TEST(XrLoopTest, RecordedHandsHeadAndPedalsReplayIntoTheirSources) {
+  devices::XrTrace trace;
+  devices::HandSample hand;
+  hand.present = true;
+  hand[devices::HandJoint::kIndexTip].pose = {{0.1f, 0.2f, 0.3f}, {0.f, 0.f, 1.f, 0.f}, true};
+  hand[devices::HandJoint::kIndexTip].radius = 0.007f;
+  trace.right_hand.samples = {{1'000'000'000, hand}, {1'050'000'000, devices::HandSample{}}};  // then inactive
+  devices::HeadSample head;
+  head.present = true;
+  head.pose = {{0.f, 1.6f, 0.f}, {0.f, 0.f, 0.f, 1.f}, true};
+  trace.head.samples = {{1'020'000'000, head}};
+  devices::PedalSample pedal;
+  pedal.present = true;
+  pedal.right_pedal = 0.5f;
+  pedal.rudder = -0.25f;
+  trace.pedals.samples = {{1'000'000'000, pedal}};
+
+  retarget::Graph graph = pipeline::ParsePipeline(R"(nodes:
+  - {id: hands, kind: HandsSource}
+  - {id: head, kind: HeadSource}
+  - {id: pedals, kind: Generic3AxisPedalSource}
+outputs: {right: [hands, hand_right], left: [hands, hand_left], head: [head, head], pedals: [pedals, pedals]}
+)",
+                                                  "replay.yaml");
+  XrReplay replay(std::move(trace), "xr:test.mcap");
+  replay.Bind(graph);
+  const auto at = [&](std::int64_t t_ns) {
+    replay.Write(t_ns, graph);
+    graph.Compute({retarget::GraphTime{t_ns, t_ns}, false, retarget::ExecutionState::kRunning});
+  };
+  at(0);  // the recording's first sample (1 s on its clock) is sim time 0
+  const retarget::GroupBuffer& right = graph.output("right");
+  ASSERT_TRUE(right.present());
+  EXPECT_FALSE(graph.output("left").present());  // not recorded
+  EXPECT_FALSE(graph.output("head").present());  // its first sample is 20 ms in
+  EXPECT_FLOAT_EQ(right.array<float>(retarget::kHandJointPositions)[3 * 10 + 1], 0.2f);
+  EXPECT_FLOAT_EQ(right.array<float>(retarget::kHandJointOrientations)[4 * 10 + 2], 1.0f);
+  EXPECT_FLOAT_EQ(right.array<float>(retarget::kHandJointRadii)[10], 0.007f);
+  EXPECT_EQ(right.array<std::uint8_t>(retarget::kHandJointValid)[10], 1);
+  EXPECT_EQ(right.array<std::uint8_t>(retarget::kHandJointValid)[9], 0);
+  EXPECT_EQ(graph.output("pedals").float_at(retarget::kPedalRightPedal), 0.5);
+  EXPECT_EQ(graph.output("pedals").float_at(retarget::kPedalRudder), -0.25);
+  at(30'000'000);
+  ASSERT_TRUE(graph.output("head").present());
+  EXPECT_FLOAT_EQ(graph.output("head").array<float>(retarget::kHeadPosition)[1], 1.6f);
+  EXPECT_TRUE(graph.output("head").bool_at(retarget::kHeadIsValid));
+  at(60'000'000);
+  EXPECT_FALSE(graph.output("right").present());  // recorded inactive from 50 ms
+  EXPECT_TRUE(graph.output("pedals").present());   // the last pedal sample holds
 }
 
 TEST(XrLoopTest, AStreamWhoseLeafIsMissingIsRefused) {
