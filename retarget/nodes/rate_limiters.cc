@@ -9,12 +9,11 @@
 
 #include "retarget/core/error.h"
 #include "retarget/graph/parameter_state.h"
+#include "retarget/nodes/rotations.h"  // kMinQuaternionNorm
 
 namespace tb::retarget {
 namespace {
 
-// Below this norm a quaternion is degenerate: dividing by it would amplify noise into an arbitrary orientation.
-constexpr double kMinQuaternionNorm = 1e-6;
 // Below this relative angle (rad) the rotation axis is numerically meaningless, and the step is within any sane
 // limit anyway, so the target is taken as is.
 constexpr double kMinAngle = 1e-9;

@@ -14,7 +14,8 @@
 
 namespace tb::retarget {
 
-/// A quaternion whose norm is below this (or not finite) is no rotation: the nodes hold instead of using it.
+/// A quaternion whose norm is below this (or not finite) is degenerate -- dividing by it would amplify noise into an
+/// arbitrary orientation -- so the nodes hold instead of using it.
 inline constexpr double kMinQuaternionNorm = 1e-6;
 
 /// The unit quaternion of a rotation matrix by Shepperd's method: the branch of the largest of (trace, m00, m11,
