@@ -84,8 +84,6 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
                   "teleopbench run: --stream '", options.stream,
                   "': a live device needs --realtime (without it, run steps in sim time, faster than real time); or "
                   "record it first (teleopbench record --device ", options.stream, " --out REC.mcap) and run that");
-  TB_USAGE_UNLESS(spec.kind == StreamKind::kEmulated || (options.bus_drop == 0 && options.bus_corrupt == 0),
-                  "teleopbench run: --bus-drop and --bus-corrupt act on the emulated bus: use --stream emulated");
   StreamOptions stream;
   stream.bus_faults.drop_probability = options.bus_drop;
   stream.bus_faults.corrupt_probability = options.bus_corrupt;
@@ -373,9 +371,9 @@ void RunClosedLoop(RunOptions options) {
   std::unique_ptr<devices::LeaderDevice> leader;
   std::unique_ptr<loop::XrStream> xr;
   std::unique_ptr<loop::ClosedLoop> loop_holder;
+  TB_USAGE_UNLESS(stream_spec.kind == StreamKind::kEmulated || (options.bus_drop == 0 && options.bus_corrupt == 0),
+                  "teleopbench run: --bus-drop and --bus-corrupt act on the emulated bus: use --stream emulated");
   if (stream_spec.kind == StreamKind::kXr) {
-    TB_USAGE_UNLESS(options.bus_drop == 0 && options.bus_corrupt == 0,
-                    "teleopbench run: --bus-drop and --bus-corrupt act on the emulated bus: use --stream emulated");
     xr = MakeXrStream(stream_spec, options.strict);
     loop_holder = std::make_unique<loop::ClosedLoop>(options.loop, *xr, graph, model);
   } else {
