@@ -88,10 +88,13 @@ void JointStateRetargeter::ConfigureJointMode(JointStateRetargeterConfig& config
     auto mapped = std::find_if(config.joint_map.begin(), config.joint_map.end(),
                                [&](const auto& entry) { return entry.second == target; });
     const std::string& device = mapped != config.joint_map.end() ? mapped->first : target;
-    TB_THROW_UNLESS(Contains(device_joints_, device), "JointStateRetargeter(): node '", node, "': target joint '",
-                    target, "' has no device joint: no joint_map entry maps to it and there is no device joint of "
-                    "that name; the device joints are ", FormatNameList(device_joints_));
-    mappings_.push_back(TargetMapping{IndexIn(device_joints_, device), ValueOr(config.scale, target, 1.0),
+    const bool constant = !Contains(device_joints_, device) && config.offset.count(target) > 0;
+    TB_THROW_UNLESS(constant || Contains(device_joints_, device), "JointStateRetargeter(): node '", node,
+                    "': target joint '", target, "' has no device joint: no joint_map entry maps to it and there is "
+                    "no device joint of that name; the device joints are ", FormatNameList(device_joints_),
+                    " (give it an offset to make it a constant target)");
+    mappings_.push_back(TargetMapping{constant ? kConstantTarget : IndexIn(device_joints_, device),
+                                      ValueOr(config.scale, target, 1.0),
                                       ValueOr(config.offset, target, 0.0), ValueOr(config.sign, target, 1.0)});
   }
   last_targets_.assign(targets_.size(), 0.0);
@@ -178,6 +181,7 @@ std::optional<DeviceJointAffine> JointStateRetargeter::DeviceJointAffineOf(std::
   for (std::size_t t = 0; t < targets_.size(); ++t) {
     if (targets_[t] != label) continue;
     const TargetMapping& m = mappings_[t];
+    if (m.device_index == kConstantTarget) return std::nullopt;  // follows no device joint
     return DeviceJointAffine{device_joints_[m.device_index], m.sign * m.scale, m.offset};
   }
   return std::nullopt;
@@ -198,7 +202,8 @@ void JointStateRetargeter::ComputeJoints(const NodeInputs& inputs, NodeOutputs& 
   if (joints.present()) {
     for (std::size_t t = 0; t < mappings_.size(); ++t) {
       const TargetMapping& m = mappings_[t];
-      last_targets_[t] = m.offset + m.sign * m.scale * joints.float_at(m.device_index);
+      const double device = m.device_index == kConstantTarget ? 0.0 : joints.float_at(m.device_index);
+      last_targets_[t] = m.offset + m.sign * m.scale * device;
     }
   }
   GroupBuffer& targets = outputs[0];

@@ -21,7 +21,9 @@
 // "gripper_close", "gripper_normalize" (whether to normalise) and "clutch".
 //
 // Deviations from upstream, on purpose (each is a silent 0.0, a silent typo or a jump upstream):
-//   - a target with no device joint to feed it is a construction error (upstream emits 0.0 for ever);
+//   - a target with no device joint to feed it is a construction error (upstream emits 0.0 for ever), unless it has an
+//     explicit `offset`: then it is a constant target that emits its offset (upstream's own test of a constant
+//     joint works that way);
 //   - joint_map keys must be device joints and values must be targets; scale/offset/sign keys must be targets;
 //   - held values are kept in double precision (upstream stores them as float32, so 0.1 comes back 0.1000000015);
 //   - ee_pose: every movable URDF joint on the chain from the base to ee_link must be a device joint (a typo
@@ -97,8 +99,11 @@ class JointStateRetargeter final : public Node {
   bool clutch_engaged() const { return latched_; }
 
  private:
+  // A target that no device joint feeds but that has an explicit offset is a constant: it emits its offset, as
+  // upstream's raw 0 through offset + sign * scale * 0 does.
+  static constexpr std::size_t kConstantTarget = static_cast<std::size_t>(-1);
   struct TargetMapping {
-    std::size_t device_index;  // slot of the "joints" input feeding this target
+    std::size_t device_index;  // slot of the "joints" input feeding this target, or kConstantTarget
     double scale;
     double offset;
     double sign;

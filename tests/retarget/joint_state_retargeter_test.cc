@@ -140,6 +140,20 @@ TEST(JointStateRetargeterTest, CoefficientsAreTunableParameters) {
   EXPECT_THAT(graph.Run({0.3, 0.4}), ElementsAre(0.3, 0.9));
 }
 
+// Upstream feeds a target with no device joint a raw 0, so it outputs its offset; its own test uses that for a
+// constant joint. teleopbench accepts it when the offset is explicit (the silent case stays an error, below), and the
+// offset stays live-tunable.
+TEST(JointStateRetargeterTest, ATargetWithAnOffsetAndNoDeviceJointIsAConstant) {
+  RetargeterGraph graph({.device_joints = {"a"}, .target_joints = {"a", "fixed"}, .offset = {{"fixed", 0.25}}});
+  EXPECT_THAT(graph.Run({0.7}), ElementsAre(0.7, 0.25));
+  EXPECT_THAT(graph.Run({-0.3}), ElementsAre(-0.3, 0.25));
+  graph.parameters().Set("offset.fixed", ParameterValue{-0.5});
+  EXPECT_THAT(graph.Run({0.1}), ElementsAre(0.1, -0.5));
+  const JointStateRetargeter constant("c", JointStateRetargeterMode::kJoint,
+                                      {.device_joints = {"a"}, .target_joints = {"fixed"}, .offset = {{"fixed", 1.0}}});
+  EXPECT_FALSE(constant.DeviceJointAffineOf("fixed").has_value());  // it follows no device joint
+}
+
 TEST(JointStateRetargeterTest, ConfigurationErrorsNameTheNodeAndJoint) {
   auto make = [](JointStateRetargeterConfig config) {
     JointStateRetargeter("leader", JointStateRetargeterMode::kJoint, std::move(config));
@@ -147,7 +161,8 @@ TEST(JointStateRetargeterTest, ConfigurationErrorsNameTheNodeAndJoint) {
   EXPECT_THAT([&] { make({}); }, ThrowsMessage<Error>(HasSubstr("node 'leader': device_joints is empty")));
   EXPECT_THAT([&] { make({.device_joints = {"a"}, .target_joints = {"a", "c"}}); },
               ThrowsMessage<Error>(AllOf(HasSubstr("target joint 'c' has no device joint"),
-                                         HasSubstr("the device joints are [a]"))));
+                                         HasSubstr("the device joints are [a]"),
+                                         HasSubstr("give it an offset to make it a constant target"))));
   EXPECT_THAT([&] { make({.device_joints = {"a"}, .joint_map = {{"x", "a"}}}); },
               ThrowsMessage<Error>(HasSubstr("joint_map key 'x' is not a device joint")));
   EXPECT_THAT([&] { make({.device_joints = {"a"}, .joint_map = {{"a", "q"}}}); },
