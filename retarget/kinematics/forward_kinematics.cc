@@ -98,9 +98,9 @@ const Eigen::Isometry3d& LinkTransform(const Model& model, const Data& data, Lin
 
 Pose LinkPose(const Model& model, const Data& data, LinkIndex link) {
   const Eigen::Isometry3d& X_WB = LinkTransform(model, data, link);
-  Eigen::Quaterniond q_WB(X_WB.linear());
-  q_WB.normalize();
-  if (q_WB.w() < 0.0) q_WB.coeffs() = -q_WB.coeffs();
+  // Eigen's Quaternion(const Matrix3&) (Shepperd's branches) as is: neither normalised nor moved to qw >= 0, so the
+  // vector is bit for bit what upstream's pinocchio::SE3ToXYZQUAT(oMf) gives for the same rotation matrix.
+  const Eigen::Quaterniond q_WB(X_WB.linear());
   const Eigen::Vector3d& p = X_WB.translation();
   return Pose{p.x(), p.y(), p.z(), q_WB.x(), q_WB.y(), q_WB.z(), q_WB.w()};
 }

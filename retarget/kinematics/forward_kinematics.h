@@ -8,7 +8,8 @@
 //
 // World frame W = the root link's frame (the base is fixed). Poses come out as a 4x4 rigid transform
 // (Eigen::Isometry3d) or as the 7-vector [x, y, z, qx, qy, qz, qw]: position in metres, then a unit quaternion with
-// the scalar last (the layout upstream's retargeters emit), sign chosen so that qw >= 0.
+// the scalar last (the layout upstream's retargeters emit), with the sign Eigen's Quaternion(const Matrix3&) gives,
+// unflipped: that is what upstream's pinocchio::SE3ToXYZQUAT emits, so qw < 0 for some rotations of more than 120°.
 
 #include <cstddef>
 #include <cstdint>

@@ -273,11 +273,23 @@ constexpr ReferenceRow kSo101Reference[] = {
     {0, -1.5708, 1.5708, 0, 0, 0.250792, -0.000010, 0.141899, 0.706900, 0.017206, 0.706894, 0.017214},
 };
 
+// Rotations of more than 120° (trace <= 0), where the quaternion's sign is a convention. Upstream emits
+// pinocchio::SE3ToXYZQUAT, i.e. Eigen's Quaternion(const Matrix3&): for trace <= 0 the component of the largest
+// diagonal entry is the positive one, so qw may be negative. Values from a plain-Python URDF FK of so101_new_calib and
+// that branch rule written out by hand (w, x, y, z as above).
+constexpr ReferenceRow kSo101ReferenceBeyond120Degrees[] = {
+    {0, 0, 0, 1.5, 2.7, 0.2504526, -0.0037037, 0.0760419, -0.0085932, 0.9694973, -0.2425332, 0.0343338},   // qw < 0
+    {1.5, 0, 0, 0, 2.5, 0.0587472, -0.3519999, 0.2406004, 0.2785213, 0.3238055, -0.6286088, 0.6499437},     // qw > 0
+    {-1.5, 0.5, 0.5, 1.0, -2.5, 0.0433258, 0.1257856, -0.0561998, 0.0933065, 0.4891554, 0.8457997, -0.1914255},
+};
+
 void ExpectSo101ReferenceTable(const std::string& path) {
   const Model model = Model::FromUrdfFile(path);
   Data data(model);
   const LinkIndex frame = model.FindLink("gripper_frame_link");
-  for (const ReferenceRow& row : kSo101Reference) {
+  std::vector<ReferenceRow> rows(std::begin(kSo101Reference), std::end(kSo101Reference));
+  rows.insert(rows.end(), std::begin(kSo101ReferenceBeyond120Degrees), std::end(kSo101ReferenceBeyond120Degrees));
+  for (const ReferenceRow& row : rows) {
     Eigen::VectorXd q(6);
     q << row.shoulder_pan, row.shoulder_lift, row.elbow_flex, row.wrist_flex, row.wrist_roll, 0.0;
     SCOPED_TRACE(::testing::Message() << "q = " << q.transpose());
@@ -310,6 +322,7 @@ TEST(ForwardKinematicsTest, PoseIsTheTransformAsScalarLastUnitQuaternion) {
   const Model model = Model::FromUrdfFile(DataFile("branched_mixed.urdf"));
   Data data(model);
   std::mt19937 rng(kSeed);
+  bool saw_negative_w = false;
   for (int n = 0; n < kRandomConfigurations; ++n) {
     ForwardKinematics(model, data, RandomConfiguration(model, rng));
     for (std::size_t i = 0; i < model.num_links(); ++i) {
@@ -317,11 +330,22 @@ TEST(ForwardKinematicsTest, PoseIsTheTransformAsScalarLastUnitQuaternion) {
       const Pose pose = LinkPose(model, data, LinkIndex{i});
       EXPECT_LT(MaxAbsDiff(AsVector(pose).head<3>(), X_WB.translation()), kFkTolM);
       EXPECT_NEAR(AsVector(pose).tail<4>().norm(), 1.0, 1e-12);
-      EXPECT_GE(pose[6], 0.0);
+      // Upstream's sign (Eigen's Quaternion(const Matrix3&)): qw > 0 when the trace is positive; otherwise the
+      // component of the largest diagonal entry is positive and qw takes whichever sign follows.
+      const Eigen::Matrix3d& R = X_WB.linear();
+      if (R.trace() > 0.0) {
+        EXPECT_GT(pose[6], 0.0);
+      } else {
+        Eigen::Index largest = 0;
+        R.diagonal().maxCoeff(&largest);
+        EXPECT_GT(pose[3 + static_cast<std::size_t>(largest)], 0.0);
+        saw_negative_w = saw_negative_w || pose[6] < 0.0;
+      }
       const Eigen::Quaterniond q_WB(pose[6], pose[3], pose[4], pose[5]);
       EXPECT_LT(MaxAbsDiff(q_WB.toRotationMatrix(), X_WB.linear()), kFkTolRot);
     }
   }
+  EXPECT_TRUE(saw_negative_w) << "the random configurations never reached a pose whose upstream qw is negative";
 }
 
 TEST(ForwardKinematicsTest, PrismaticAndContinuousJointsMoveAsDefined) {
