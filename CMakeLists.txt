@@ -42,13 +42,20 @@ endif()
 # Every tb target: C++20, our warnings, optional sanitizers, includes rooted at the repository.
 function(tb_configure_target target)
   target_compile_features(${target} PUBLIC cxx_std_20)
-  target_link_libraries(${target} PRIVATE tb_warnings)
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:tb_warnings>)  # our flags, never an embedder's
   target_link_libraries(${target} PUBLIC tb_sanitizers)
 endfunction()
+
+# An install() without COMPONENT (the binary and its data) is the Runtime component; the libraries and headers for
+# embedding are Development (cmake/install_libraries.cmake). Both are installed by `cmake --install`.
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME Runtime)
 
 add_subdirectory(retarget)
 add_subdirectory(devices)
 add_subdirectory(sim)
+
+include(cmake/install_libraries.cmake)  # find_package(teleopbench), pkg-config
+include(cmake/packaging.cmake)          # cpack -G DEB
 
 if(TB_BUILD_TESTS OR TB_BUILD_BENCHMARKS)
   add_subdirectory(tests/support)

@@ -1,0 +1,51 @@
+# Debian packages through CPack: `cpack -G DEB` in a build directory writes
+#   teleopbench_<version>_<arch>.deb      the binary and its data (the Runtime install component), and
+#   teleopbench-dev_<version>_<arch>.deb  the headers, static libraries, CMake config and .pc files (Development),
+# both installing under /usr. tests/install/deb_package_test.sh builds, installs and runs them.
+set(TB_PACKAGE_MAINTAINER "teleopbench maintainers <maintainers@users.noreply.teleopbench.example>"
+    CACHE STRING "The Maintainer field of the .deb packages")
+
+set(CPACK_PACKAGE_NAME teleopbench)
+set(CPACK_PACKAGE_VENDOR "teleopbench")
+set(CPACK_PACKAGE_CONTACT "${TB_PACKAGE_MAINTAINER}")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_GENERATOR DEB)
+
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL Runtime Development)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${TB_PACKAGE_MAINTAINER}")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+
+# Runtime: dpkg-shlibdeps reads what the binary links (MuJoCo, yaml-cpp, urdfdom, libav, NLopt, zstd, lz4, stb,
+# libstdc++, ...). Two things it cannot see are added by hand: the OSMesa backend, which gl_context.cc dlopens
+# (libOSMesa.so.8) for the default video, and gnuplot, which `teleopbench run` spawns for its default plots. EGL
+# (--gl egl) is only recommended.
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME teleopbench)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "libosmesa6, gnuplot-nox")
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "libegl1, libegl-mesa0, libgl1-mesa-dri")
+# Each description's first line is its package's synopsis (CPACK_PACKAGE_DESCRIPTION_SUMMARY is left unset: CPack
+# would put it in front of both).
+set(CPACK_COMPONENT_RUNTIME_DESCRIPTION
+    "MuJoCo-in-the-loop testbench for teleoperation retargeting\nteleopbench drives a simulated SO-101 follower (from a leader arm, a recording or an XR stream) through\na re-implementation of Isaac Teleop's retargeting engine and scores the tracking.")
+
+# Development: what the exported config (teleopbenchConfig.cmake) finds and the .pc files require, since the
+# static libraries need every dependency again at the embedder's link; and the runtime package of the same version,
+# whose scenes and URDFs (share/teleopbench) an embedder loads.
+set(tb_dev_depends "teleopbench (= ${PROJECT_VERSION})" libeigen3-dev liburdfdom-dev libtinyxml-dev libyaml-cpp-dev
+    nlohmann-json3-dev libflatbuffers-dev libmujoco-dev libstb-dev libavcodec-dev libavformat-dev libavutil-dev
+    libswscale-dev pkg-config)
+if(TB_CONFIG_WITH_ZSTD)  # set by cmake/install_libraries.cmake
+  list(APPEND tb_dev_depends libzstd-dev)
+endif()
+if(TB_CONFIG_WITH_LZ4)
+  list(APPEND tb_dev_depends liblz4-dev)
+endif()
+list(JOIN tb_dev_depends ", " CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS)
+set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME teleopbench-dev)
+set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
+set(CPACK_COMPONENT_DEVELOPMENT_DESCRIPTION
+    "teleopbench engine libraries and headers (static, C++20)\nfind_package(teleopbench CONFIG) gives teleopbench::retarget, ::devices, ::sim and the other\nlibraries; pkg-config gives teleopbench and teleopbench-<library>.")
+
+include(CPack)
