@@ -61,6 +61,17 @@ add_test(NAME scenario
 set_tests_properties(scenario PROPERTIES LABELS cli)
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install PROPERTIES LABELS cli)
+# The install as an embeddable package: the installed headers stay free of MuJoCo/GL outside sim/, and
+# tests/install/consumer builds and runs against the installed tree through find_package and through pkg-config.
+add_test(NAME install_embed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/embed_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CXX_COMPILER})
+set_tests_properties(install_embed PROPERTIES LABELS install TIMEOUT 300)
+# The .deb packages (cpack -G DEB), installed, run and removed; skipped in a sanitized build (they are Release's).
+add_test(NAME package_deb
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CXX_COMPILER} ${PROJECT_VERSION} $<BOOL:${TB_SANITIZE}>)
+set_tests_properties(package_deb PROPERTIES LABELS "install;package" SKIP_RETURN_CODE 77 TIMEOUT 300)
 # The repository's scenario suite (tests/scenarios) through `teleopbench test --junit`, as CI runs it.
 add_test(NAME scenario_suite
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_command_test.sh $<TARGET_FILE:teleopbench>
