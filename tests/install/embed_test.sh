@@ -52,7 +52,7 @@ count=$(wc -l <"$work/all_headers.cc")
   $(pkg-config --cflags teleopbench-pipeline teleopbench-replay teleopbench-feetech) "$work/all_headers.cc" \
   2>"$work/headers.err" || fail "the installed headers do not compile on their own: $(head -5 "$work/headers.err")"
 if grep -qE "$leaks" "$work/all_headers.d"; then
-  fail "retarget/devices headers read MuJoCo/GL headers: $(grep -oE "[^ ]*$leaks[^ ]*" "$work/all_headers.d" | head -3)"
+  fail "retarget/devices headers read MuJoCo/GL headers: $(grep -oE "[^ ]*${leaks}[^ ]*" "$work/all_headers.d" | head -3)"
 fi
 # The check can fail: the same scan flags a file that does include MuJoCo.
 echo '#include <mujoco/mujoco.h>' >"$work/mujoco.cc"
