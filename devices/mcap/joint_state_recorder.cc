@@ -27,9 +27,9 @@ void JointStateRecorder::Write(const JointStateFrame& frame) {
                   "': negative arrival time ", frame.arrival_time_ns, " ns (MCAP log times are unsigned)");
   const std::span<const std::uint8_t> data = encoder_.Encode(frame);
   const auto log_time = static_cast<std::uint64_t>(frame.arrival_time_ns);
-  if (all_channel_ != 0) writer_.WriteMessage(all_channel_, sequence_, log_time, log_time, data);
-  if (tracked_channel_ != 0) writer_.WriteMessage(tracked_channel_, sequence_, log_time, log_time, data);
-  ++sequence_;
+  // Every message takes the next number, on either topic (upstream's McapTrackerChannels::write: sequence_++).
+  if (all_channel_ != 0) writer_.WriteMessage(all_channel_, sequence_++, log_time, log_time, data);
+  if (tracked_channel_ != 0) writer_.WriteMessage(tracked_channel_, sequence_++, log_time, log_time, data);
   ++frames_;
 }
 

@@ -4,7 +4,9 @@
 // docs/source/references/mcap_record_replay.rst): profile "teleop", one schema core.JointStateOutputRecord
 // (encoding "flatbuffer", the .bfbs as data), topics `<source>/joint_state` (every sample) and
 // `<source>/joint_state_tracked` (what Isaac Teleop's replay reads), log_time = publish_time = the frame's arrival
-// time in ns, one sequence counter shared by both topics.
+// time in ns. Sequence numbers: one u32 counter for both topics, from 0, that every message written advances, so
+// each message has its own number (upstream's McapTrackerChannels keeps one counter per tracker's channel set and
+// writes `sequence_++` per message: NVIDIA/IsaacTeleop@02e759da:src/core/mcap/cpp/inc/mcap/tracker_channels.hpp).
 
 #include <cstdint>
 #include <string>

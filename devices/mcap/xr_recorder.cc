@@ -60,9 +60,9 @@ void XrRecorder::WriteRecord(const Channels& channels, std::uint32_t& sequence, 
   TB_THROW_UNLESS(available_ns >= 0, "XrRecorder::Write(): '", writer_.path(), "' topic '", channels.topic,
                   "': negative available time ", available_ns, " ns (MCAP log times are unsigned)");
   const auto log_time = static_cast<std::uint64_t>(available_ns);
-  if (channels.all != 0) writer_.WriteMessage(channels.all, sequence, log_time, log_time, data);
-  if (channels.tracked != 0) writer_.WriteMessage(channels.tracked, sequence, log_time, log_time, data);
-  ++sequence;
+  // Every message takes the next number of its device group, on either topic (upstream: sequence_++ per write).
+  if (channels.all != 0) writer_.WriteMessage(channels.all, sequence++, log_time, log_time, data);
+  if (channels.tracked != 0) writer_.WriteMessage(channels.tracked, sequence++, log_time, log_time, data);
   ++samples_;
 }
 

@@ -20,8 +20,9 @@
 // for every device (`<channel>`: every sample; `<channel>_tracked`: one per engine step, what our XrTrace loads),
 // so the plain channels stay what upstream's replay expects and the `_tracked` ones are an addition it ignores.
 //
-// Sequence numbers: one u32 counter per device group (head, hands, controllers, pedals), as upstream keeps one per
-// McapTrackerChannels; like JointStateRecorder, both topics of one Write share the number.
+// Sequence numbers: one u32 counter per device group (head, hands, controllers, pedals), from 0, as upstream keeps one
+// per McapTrackerChannels; every message written advances it (upstream's write() takes `sequence_++`), so the two
+// topics of one Write, and the left and right hand or controller, get numbers of their own.
 
 #include <cstdint>
 #include <span>

@@ -98,7 +98,8 @@ TEST(JointStateRecorderTest, IsaacTeleopLayout) {
   EXPECT_EQ(all->message_encoding, "flatbuffer");
   EXPECT_EQ(reader.messages().size(), 20u);
   EXPECT_EQ(reader.messages()[0].log_time, 1500u);  // the arrival time
-  EXPECT_EQ(reader.messages()[0].sequence, reader.messages()[1].sequence);  // shared by both topics
+  EXPECT_EQ(reader.messages()[0].sequence, 0u);  // every message its own number, on both topics
+  EXPECT_EQ(reader.messages()[1].sequence, 1u);
   const JointTrace trace = LoadMcapTrace(path);
   ASSERT_EQ(trace.frames.size(), 10u);
   EXPECT_NEAR(trace.frames[9].joints[0].position, 0.9, kFloatTol);
@@ -108,6 +109,43 @@ TEST(JointStateRecorderTest, IsaacTeleopLayout) {
   EXPECT_THAT([&] { LoadMcapTrace(path, {.topic = "nope"}); },
               ThrowsMessage<tb::Error>(HasSubstr("has no topic 'nope'; topics: [leader/joint_state, "
                                                  "leader/joint_state_tracked]")));
+}
+
+// Upstream's McapTrackerChannels numbers messages `sequence_++` per write, from 0, one counter for the tracker's
+// topics: read back, the file's messages count 0, 1, 2, ... in file order, alternating between the two topics.
+TEST(JointStateRecorderTest, EveryMessageHasItsOwnSequenceNumber) {
+  constexpr int kFrames = 2000;  // several chunks, so the count runs across chunk boundaries
+  const std::string both_path = ScratchPath("sequence_both.mcap");
+  const std::string tracked_path = ScratchPath("sequence_tracked.mcap");
+  {
+    mcap::JointStateRecorderOptions small_chunks;
+    small_chunks.writer.chunk_size = 4096;
+    mcap::JointStateRecorder both(both_path, small_chunks);
+    mcap::JointStateRecorderOptions tracked_only = small_chunks;
+    tracked_only.write_all = false;
+    mcap::JointStateRecorder tracked(tracked_path, tracked_only);
+    for (int i = 0; i < kFrames; ++i) {
+      both.Write(MakeFrame(1000 * (i + 1), 0.001 * i));
+      tracked.Write(MakeFrame(1000 * (i + 1), 0.001 * i));
+    }
+    both.Close();
+    tracked.Close();
+  }
+  const mcap::McapReader both = mcap::McapReader::Open(both_path, {.allow_recovery = false});
+  ASSERT_GT(both.chunks().size(), 2u);
+  const std::uint16_t all_id = both.FindChannel("leader/joint_state")->id;
+  const std::uint16_t tracked_id = both.FindChannel("leader/joint_state_tracked")->id;
+  ASSERT_EQ(both.messages().size(), 2u * kFrames);
+  for (std::size_t i = 0; i < both.messages().size(); ++i) {
+    const mcap::McapMessage& message = both.messages()[i];
+    ASSERT_EQ(message.sequence, i) << "message " << i;
+    ASSERT_EQ(message.channel_id, i % 2 == 0 ? all_id : tracked_id) << "message " << i;
+  }
+  const mcap::McapReader tracked = mcap::McapReader::Open(tracked_path, {.allow_recovery = false});
+  ASSERT_EQ(tracked.messages().size(), static_cast<std::size_t>(kFrames));
+  for (std::size_t i = 0; i < tracked.messages().size(); ++i) {
+    ASSERT_EQ(tracked.messages()[i].sequence, i) << "message " << i;  // one topic: no gaps
+  }
 }
 
 TEST(CsvTraceTest, RealRecordingRoundTripsExactly) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <random>
 #include <span>
 #include <string>
@@ -27,6 +28,7 @@ namespace {
 
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+using ::testing::Pair;
 using ::testing::ThrowsMessage;
 using tb::testing::ReadBytes;
 using tb::testing::ScratchPath;
@@ -331,24 +333,32 @@ TEST(XrRecorderTest, SchemasChannelsAndTimesAreIsaacTeleops) {
             "core.Generic3AxisPedalOutputRecord");
 
   ASSERT_EQ(reader.messages().size(), static_cast<std::size_t>(kFrames) * 6 * 2);
-  // log_time = publish_time = available time; one sequence per device group, shared by a Write's two topics.
+  // log_time = publish_time = available time; one sequence counter per device group (upstream: per
+  // McapTrackerChannels), from 0, advanced by every message: in file order each group's messages count 0, 1, 2, ...
   const std::uint16_t right_hand = reader.FindChannel("hands/right_hand")->id;
   const std::uint16_t pedals_tracked = reader.FindChannel("pedals/pedals_tracked")->id;
+  std::map<std::string, std::uint32_t> next_sequence;  // by device group: the topic's base
   std::vector<std::uint32_t> right_hand_sequences;
   std::size_t pedal_index = 0;
   for (const mcap::McapMessage& message : reader.messages()) {
     EXPECT_EQ(message.publish_time, message.log_time);
+    const std::string& topic = reader.FindChannel(message.channel_id)->topic;
+    EXPECT_EQ(message.sequence, next_sequence[topic.substr(0, topic.find('/'))]++) << topic;
     if (message.channel_id == right_hand) right_hand_sequences.push_back(message.sequence);
     if (message.channel_id == pedals_tracked) {
-      EXPECT_EQ(message.sequence, pedal_index);
+      EXPECT_EQ(message.sequence, 2 * pedal_index + 1);  // after its frame's pedals/pedals message
       EXPECT_EQ(message.log_time, static_cast<std::uint64_t>(recorded.pedals[pedal_index].timestamp.available_ns));
       ++pedal_index;
     }
   }
   EXPECT_EQ(pedal_index, static_cast<std::size_t>(kFrames));
+  constexpr auto kTwoTopics = static_cast<std::uint32_t>(2 * kFrames);  // a device's plain and tracked topics
+  EXPECT_THAT(next_sequence, ElementsAre(Pair("controllers", 2 * kTwoTopics), Pair("hands", 2 * kTwoTopics),
+                                         Pair("head", kTwoTopics), Pair("pedals", kTwoTopics)));
   ASSERT_EQ(right_hand_sequences.size(), static_cast<std::size_t>(kFrames));
-  EXPECT_EQ(right_hand_sequences[0], 1u);  // the hands share a counter: left is 0, right 1, left 2, ...
-  EXPECT_EQ(right_hand_sequences[1], 3u);
+  // The hands share a counter: left_hand 0, left_hand_tracked 1, right_hand 2, right_hand_tracked 3, left_hand 4, ...
+  EXPECT_EQ(right_hand_sequences[0], 2u);
+  EXPECT_EQ(right_hand_sequences[1], 6u);
 }
 
 TEST(XrRecorderTest, OptionsChooseDevicesBasesAndTopics) {
