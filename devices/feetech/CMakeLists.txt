@@ -4,6 +4,7 @@
 add_library(tb_feetech
   protocol.cc
   serial_port.cc
+  serial_speed.cc
   bus.cc
   calibration.cc
   so101_leader.cc

@@ -7,10 +7,12 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <utility>
 
+#include "devices/feetech/serial_speed.h"
 #include "retarget/core/error.h"
 
 namespace tb::feetech {
@@ -21,13 +23,21 @@ struct BaudEntry {
   speed_t code;
 };
 
-// The standard rates with a termios constant. Rates without one (LeRobot's 128000 and 250000) would need termios2
-// and BOTHER; no SO-101 setup uses them, so they are reported as unsupported instead.
+// The standard rates with a termios constant, set through cfsetispeed / cfsetospeed.
 constexpr BaudEntry kBaudTable[] = {
     {9600, B9600},       {19200, B19200},     {38400, B38400},     {57600, B57600},     {115200, B115200},
     {230400, B230400},   {460800, B460800},   {500000, B500000},   {576000, B576000},   {921600, B921600},
     {1000000, B1000000}, {1152000, B1152000}, {1500000, B1500000}, {2000000, B2000000},
 };
+
+// Rates of Feetech's STS/SMS baud table (LeRobot's STS_SMS_SERIES_BAUDRATE_TABLE: register values 3 and 2) that have
+// no termios constant: set through termios2 (serial_speed.h).
+constexpr int kTermios2BaudRates[] = {128000, 250000};
+
+bool IsTermios2BaudRate(int baud_rate) {
+  return std::find(std::begin(kTermios2BaudRates), std::end(kTermios2BaudRates), baud_rate) !=
+         std::end(kTermios2BaudRates);
+}
 
 bool FindBaud(int baud_rate, speed_t& code) {
   for (const BaudEntry& entry : kBaudTable) {
@@ -69,15 +79,18 @@ std::string OpenErrorMessage(const std::string& path, int error) {
 }  // namespace
 
 std::vector<int> SerialPort::SupportedBaudRates() {
-  std::vector<int> rates;
+  std::vector<int> rates(std::begin(kTermios2BaudRates), std::end(kTermios2BaudRates));
   for (const BaudEntry& entry : kBaudTable) rates.push_back(entry.baud_rate);
+  std::sort(rates.begin(), rates.end());
   return rates;
 }
 
 bool SerialPort::IsSupportedBaudRate(int baud_rate) {
   speed_t code;
-  return FindBaud(baud_rate, code);
+  return FindBaud(baud_rate, code) || IsTermios2BaudRate(baud_rate);
 }
+
+int SerialPort::ReportedBaudRate() const { return fd_ >= 0 ? internal::ReadBaudRateTermios2(fd_) : -1; }
 
 SerialPort::SerialPort(const SerialPortConfig& config) {
   std::string error;
@@ -101,10 +114,11 @@ SerialPort& SerialPort::operator=(SerialPort&& other) noexcept {
 bool SerialPort::TryOpen(const SerialPortConfig& config, std::string& error) {
   Close();
   config_ = config;
-  speed_t speed;
-  if (!FindBaud(config.baud_rate, speed)) {
+  speed_t speed = B38400;  // a placeholder for the termios2 rates, replaced below
+  const bool termios2_rate = IsTermios2BaudRate(config.baud_rate);
+  if (!FindBaud(config.baud_rate, speed) && !termios2_rate) {
     std::string rates;
-    for (const BaudEntry& entry : kBaudTable) rates += (rates.empty() ? "" : ", ") + std::to_string(entry.baud_rate);
+    for (const int rate : SupportedBaudRates()) rates += (rates.empty() ? "" : ", ") + std::to_string(rate);
     error = "SerialPort(): unsupported baud rate " + std::to_string(config.baud_rate) + " for '" + config.path +
             "'; supported: [" + rates + "]";
     return false;
@@ -141,6 +155,12 @@ bool SerialPort::TryOpen(const SerialPortConfig& config, std::string& error) {
   }
   if (::tcsetattr(fd, TCSANOW, &tio) != 0) {
     return fail("cannot set " + std::to_string(config.baud_rate) + " baud 8N1: " + std::strerror(errno));
+  }
+  if (termios2_rate) {
+    const std::string termios2_error = internal::SetBaudRateTermios2(fd, config.baud_rate);
+    if (!termios2_error.empty()) {
+      return fail("cannot set " + std::to_string(config.baud_rate) + " baud (termios2): " + termios2_error);
+    }
   }
   ::tcflush(fd, TCIOFLUSH);
   fd_ = fd;

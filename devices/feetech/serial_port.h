@@ -60,7 +60,12 @@ class SerialPort {
   /// Drops received bytes not yet read (stale or late replies). Never throws.
   void FlushInput();
 
-  /// Baud rates this build can set (the termios Bxxxx constants of the platform).
+  /// The speed the kernel reports for the open port (TCGETS2's output speed; a driver may round a rate it cannot
+  /// make exactly), or -1 if the port is closed or the speed cannot be read. Never throws.
+  int ReportedBaudRate() const;
+
+  /// Baud rates this build can set, ascending: the termios Bxxxx constants of the platform, and Feetech's 128000
+  /// and 250000 through termios2 (BOTHER).
   static std::vector<int> SupportedBaudRates();
   static bool IsSupportedBaudRate(int baud_rate);
 

@@ -23,6 +23,7 @@ namespace {
 
 using devices::ReadStatus;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::ThrowsMessage;
 using testing::MonotonicNs;
 using testing::ScratchDir;
@@ -56,7 +57,50 @@ TEST(SerialPortTest, MissingPortIsNamed) {
 TEST(SerialPortTest, UnsupportedBaudRateIsNamed) {
   EXPECT_THAT([] { SerialPort port(SerialPortConfig{"/dev/tb_no_such_tty", 123456}); },
               ThrowsMessage<tb::Error>(AllOf(HasSubstr("unsupported baud rate 123456"),
-                                             HasSubstr("'/dev/tb_no_such_tty'"), HasSubstr("1000000"))));
+                                             HasSubstr("'/dev/tb_no_such_tty'"), HasSubstr("1000000"),
+                                             HasSubstr("128000"), HasSubstr("250000"), Not(HasSubstr("\n")))));
+  // On a real terminal too: the rate is refused before anything is opened or changed.
+  ScratchDir dir;
+  auto emulator = StartEmulator(dir, {});
+  std::string error;
+  SerialPort port;
+  EXPECT_FALSE(port.TryOpen(SerialPortConfig{emulator->link_path(), 76800}, error));
+  EXPECT_THAT(error, AllOf(HasSubstr("unsupported baud rate 76800"), HasSubstr(emulator->link_path()),
+                           Not(HasSubstr("\n"))));
+  EXPECT_FALSE(port.is_open());
+}
+
+// Feetech's 128000 and 250000 have no termios B-constant: they go through termios2 (BOTHER). A pty takes any speed
+// and the kernel reports back what was set, so the readback is exact here; the B-constant path is read back too.
+TEST(SerialPortTest, FeetechRatesWithoutATermiosConstantAreSetThroughTermios2) {
+  EXPECT_TRUE(SerialPort::IsSupportedBaudRate(128000));
+  EXPECT_TRUE(SerialPort::IsSupportedBaudRate(250000));
+  EXPECT_FALSE(SerialPort::IsSupportedBaudRate(123456));
+  for (const int baud : {128000, 250000, 1'000'000, 115200}) {
+    ScratchDir dir;
+    EmulatedBusConfig bus_config;
+    bus_config.baud_rate = baud;  // the emulator's wire-time model at the same rate
+    auto emulator = StartEmulator(dir, bus_config);
+    SerialPort port(SerialPortConfig{emulator->link_path(), baud});
+    ASSERT_TRUE(port.is_open()) << baud;
+    EXPECT_EQ(port.baud_rate(), baud);
+    EXPECT_EQ(port.ReportedBaudRate(), baud);
+    port.Close();
+    EXPECT_EQ(port.ReportedBaudRate(), -1);
+
+    // The whole driver at that rate: the leader opens, finds its six servos and reads them.
+    So101LeaderConfig config = LeaderConfig(emulator->link_path());
+    config.baud_rate = baud;
+    config.timing.reply_timeout_us = kNoFaultTimeoutUs;
+    So101Leader leader(config);
+    leader.Open();
+    leader.Activate();
+    JointStateFrame frame;
+    ASSERT_EQ(leader.Read(MonotonicNs(), frame), ReadStatus::kOk) << baud;
+    EXPECT_EQ(frame.joints.size(), 6u);
+    leader.Deactivate();
+    leader.Close();
+  }
 }
 
 TEST(SerialPortTest, NonTerminalIsRejected) {
