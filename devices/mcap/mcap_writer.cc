@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 
 #include "devices/mcap/byte_io.h"
 #include "retarget/core/error.h"
@@ -24,6 +26,12 @@ McapWriter::McapWriter(const std::string& path, McapWriterOptions options)
                   CompressionName(options_.compression), " support; valid here: [none",
                   CompressionAvailable(Compression::kZstd) ? ", zstd" : "",
                   CompressionAvailable(Compression::kLz4) ? ", lz4" : "", "]");
+  // The file's folder is made if missing, as every output of teleopbench's is (tb::PendingFile does the same).
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  std::error_code folder_error;
+  if (!folder.empty()) std::filesystem::create_directories(folder, folder_error);
+  TB_THROW_UNLESS(!folder_error, "McapWriter(): cannot create the folder '", folder.string(), "' for '", path,
+                  "': ", folder_error.message());
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   TB_THROW_UNLESS(fd_ >= 0, "McapWriter(): cannot create '", path, "': ", std::strerror(errno));
   out_.clear();

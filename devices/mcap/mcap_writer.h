@@ -31,7 +31,7 @@ struct McapWriterOptions {
 
 class McapWriter {
  public:
-  /// Creates (truncates) `path` and writes the magic and the Header.
+  /// Creates (truncates) `path`, and its parent folders if missing, and writes the magic and the Header.
   /// @throws std::exception naming the file if it cannot be created, or if the compression is not built in.
   McapWriter(const std::string& path, McapWriterOptions options = {});
   /// Closes the file descriptor. Without Close() the file has no summary (it is still readable: see above).

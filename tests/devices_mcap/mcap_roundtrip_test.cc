@@ -230,8 +230,18 @@ TEST(McapReaderTest, SigkilledWriterIsReadableUpToItsLastChunk) {
 }
 
 TEST(McapWriterTest, ErrorsNameTheProblem) {
-  EXPECT_THAT([&] { McapWriter writer("/nonexistent_dir/x.mcap"); },
-              ThrowsMessage<tb::Error>(HasSubstr("cannot create '/nonexistent_dir/x.mcap'")));
+  // The file's folders are made when missing; a folder that cannot be made (below a regular file) is named, and so
+  // is a file that cannot be created (the path is a folder).
+  const std::string nested = ScratchPath("new/deeper/x.mcap");
+  McapWriter(nested).Close();
+  EXPECT_TRUE(std::filesystem::is_regular_file(nested));
+  const std::string regular_file = ScratchPath("regular_file");
+  WriteBytes(regular_file, {1});
+  EXPECT_THAT([&] { McapWriter writer(regular_file + "/x.mcap"); },
+              ThrowsMessage<tb::Error>(HasSubstr("cannot create the folder '" + regular_file + "' for '" +
+                                                 regular_file + "/x.mcap'")));
+  const std::string folder = ScratchPath("new");
+  EXPECT_THAT([&] { McapWriter writer(folder); }, ThrowsMessage<tb::Error>(HasSubstr("cannot create '" + folder + "'")));
   McapWriter writer(ScratchPath("errors.mcap"));
   EXPECT_THAT([&] { writer.WriteMessage(3, 0, 0, 0, {}); },
               ThrowsMessage<tb::Error>(HasSubstr("unknown channel id 3")));
