@@ -1,7 +1,11 @@
 #include "retarget/nodes/rotations.h"
 
 #include <cmath>
+#include <cstddef>
 #include <numbers>
+#include <string_view>
+
+#include "retarget/core/error.h"
 
 namespace tb::retarget {
 
@@ -102,6 +106,34 @@ void WriteQuaternion(const Eigen::Quaterniond& rotation, std::span<float> xyzw) 
   xyzw[1] = static_cast<float>(rotation.y());
   xyzw[2] = static_cast<float>(rotation.z());
   xyzw[3] = static_cast<float>(rotation.w());
+}
+
+namespace {
+
+constexpr std::size_t kTransformElements = 16;
+template <typename Scalar>
+using RowMajorTransform = Eigen::Matrix<Scalar, 4, 4, Eigen::RowMajor>;
+
+void CheckTransformSize(std::size_t size, std::string_view who) {
+  TB_THROW_UNLESS(size == kTransformElements, who, "(): a row-major 4x4 transform has ", kTransformElements,
+                  " elements, got ", size);
+}
+
+}  // namespace
+
+Eigen::Matrix4d ReadTransform(std::span<const float> row_major) {
+  CheckTransformSize(row_major.size(), "ReadTransform");
+  return Eigen::Map<const RowMajorTransform<float>>(row_major.data()).cast<double>();
+}
+
+Eigen::Matrix4d ReadTransform(std::span<const double> row_major) {
+  CheckTransformSize(row_major.size(), "ReadTransform");
+  return Eigen::Map<const RowMajorTransform<double>>(row_major.data());
+}
+
+void WriteTransform(const Eigen::Matrix4d& transform, std::span<float> row_major) {
+  CheckTransformSize(row_major.size(), "WriteTransform");
+  Eigen::Map<RowMajorTransform<float>>(row_major.data()) = transform.cast<float>();
 }
 
 Eigen::Vector3d ReadVector3(std::span<const float> xyz) {

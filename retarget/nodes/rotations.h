@@ -48,6 +48,15 @@ std::optional<Eigen::Quaterniond> ReadQuaternion(std::span<const float> xyzw);
 /// Writes [x, y, z, w] as float32.
 void WriteQuaternion(const Eigen::Quaterniond& rotation, std::span<float> xyzw);
 
+/// A 4x4 homogeneous transform from 16 elements in row-major order -- element 4 * row + col, so the translation is
+/// elements 3, 7 and 11 -- the layout of a TransformMatrix slot (retarget/graph/standard_groups.h) and of upstream's
+/// numpy (4, 4) arrays. All 16 are read, the bottom row included; nothing is checked (a caller that needs a rigid
+/// transform validates it). @throws tb::Error if the span does not hold 16 elements.
+Eigen::Matrix4d ReadTransform(std::span<const float> row_major);
+Eigen::Matrix4d ReadTransform(std::span<const double> row_major);
+/// Writes `transform` as 16 float32 elements in ReadTransform's row-major order. @throws tb::Error as ReadTransform.
+void WriteTransform(const Eigen::Matrix4d& transform, std::span<float> row_major);
+
 /// The first three elements as a vector (float32 to double).
 Eigen::Vector3d ReadVector3(std::span<const float> xyz);
 /// Whether all three are finite.

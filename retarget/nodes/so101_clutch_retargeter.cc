@@ -104,8 +104,7 @@ void SO101ClutchRetargeter::Compute(const NodeInputs& inputs, NodeOutputs& outpu
       if (!refused) {  // latch: the follower's measured position if known, the last command's rotation always
         home_position_ = last_position_;
         if (measured.present()) {
-          const std::span<const float> m = measured.array<float>(0);  // row-major 4x4
-          const Eigen::Vector3d t(static_cast<double>(m[3]), static_cast<double>(m[7]), static_cast<double>(m[11]));
+          const Eigen::Vector3d t = ReadTransform(measured.array<float>(0)).topRightCorner<3, 1>();
           if (t.allFinite()) home_position_ = t;
         }
         home_rotation_ = last_rotation_;

@@ -112,12 +112,9 @@ std::string_view XrTransform::kind() const {
 }
 
 void XrTransform::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& /*context*/) {
-  const std::span<const float> m = inputs[num_tracked_].array<float>(0);  // row-major 4x4
-  Eigen::Matrix3d rotation;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) rotation(r, c) = static_cast<double>(m[static_cast<std::size_t>(4 * r + c)]);
-  }
-  const Eigen::Vector3d translation(static_cast<double>(m[3]), static_cast<double>(m[7]), static_cast<double>(m[11]));
+  const Eigen::Matrix4d transform = ReadTransform(inputs[num_tracked_].array<float>(0));
+  const Eigen::Matrix3d rotation = transform.topLeftCorner<3, 3>();
+  const Eigen::Vector3d translation = transform.topRightCorner<3, 1>();
   const Eigen::Quaterniond rotation_q = QuaternionFromMatrix(rotation);
   for (std::size_t i = 0; i < num_tracked_; ++i) {
     GroupBuffer& out = outputs[i];

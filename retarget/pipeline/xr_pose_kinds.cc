@@ -15,8 +15,10 @@
 
 #include <filesystem>
 #include <memory>
+#include <span>
 
 #include "retarget/core/error.h"
+#include "retarget/nodes/rotations.h"
 #include "retarget/nodes/se3_retargeters.h"
 #include "retarget/nodes/so101_clutch_retargeter.h"
 #include "retarget/nodes/xr_sources.h"
@@ -95,9 +97,7 @@ std::unique_ptr<Node> MakeClutch(const std::string& id, ConfigReader& config) {
   config.ExpectKeys({"home_base_T_ee", "input_device", "controller_pose", "position_scale", "squeeze_threshold"});
   retarget::SO101ClutchConfig clutch;
   if (std::optional<std::vector<double>> home = config.GetOptionalDoubleMatrix("home_base_T_ee", 4, 4)) {
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) clutch.home_base_T_ee(r, c) = (*home)[static_cast<std::size_t>(4 * r + c)];
-    }
+    clutch.home_base_T_ee = retarget::ReadTransform(std::span<const double>(*home));
   }
   clutch.input_device = config.GetOptionalChoice("input_device", {"controller_left", "controller_right"})
                             .value_or(clutch.input_device);

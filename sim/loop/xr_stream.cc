@@ -8,6 +8,7 @@
 
 #include "retarget/core/error.h"
 #include "retarget/graph/standard_groups.h"
+#include "retarget/nodes/rotations.h"
 
 namespace tb::loop {
 namespace {
@@ -99,12 +100,7 @@ bool FigureEightController::Write(std::int64_t t_ns, retarget::Graph& graph) {
   TB_THROW_UNLESS(bound_, "FigureEightController::Write(): Bind() first");
   WriteControllerGroup(Sample(t_ns), graph.leaf_input(leaf_));
   if (anchor_leaf_) {
-    std::span<float> m = graph.leaf_input(*anchor_leaf_).mutable_array<float>(0);
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) {
-        m[static_cast<std::size_t>(4 * r + c)] = static_cast<float>(config_.world_T_anchor(r, c));
-      }
-    }
+    retarget::WriteTransform(config_.world_T_anchor, graph.leaf_input(*anchor_leaf_).mutable_array<float>(0));
   }
   return true;
 }

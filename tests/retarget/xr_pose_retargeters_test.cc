@@ -3,6 +3,7 @@
 // test_so101_retargeters.py, test_retargeter_reset.py, test_se3_retargeter_pose_validity.py) and the edge cases
 // teleopbench decides differently (documented in the node headers).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -117,6 +118,34 @@ TEST(RotationsTest, UnusableQuaternionsAreRefused) {
   EXPECT_FALSE(ReadQuaternion(nan).has_value());
   ASSERT_TRUE(ReadQuaternion(scaled).has_value());
   EXPECT_NEAR(ReadQuaternion(scaled)->w(), 1.0, kExactTol);
+}
+
+TEST(RotationsTest, TransformsAreRowMajorWithTheTranslationInElements3_7And11) {
+  // Every element distinct and exact in float32, so a transposed or shifted layout cannot pass.
+  std::array<float, 16> row_major{};
+  for (std::size_t i = 0; i < row_major.size(); ++i) row_major[i] = 0.5f * static_cast<float>(i);
+  const Eigen::Matrix4d m = ReadTransform(row_major);
+  EXPECT_EQ(m(0, 1), 0.5);
+  EXPECT_EQ(m(1, 0), 2.0);
+  EXPECT_EQ(m(0, 3), 1.5);  // the translation
+  EXPECT_EQ(m(1, 3), 3.5);
+  EXPECT_EQ(m(2, 3), 5.5);
+  EXPECT_EQ(m(3, 3), 7.5);  // the bottom row is read too
+
+  std::array<double, 16> doubles{};
+  std::copy(row_major.begin(), row_major.end(), doubles.begin());
+  EXPECT_EQ(ReadTransform(doubles), m);
+
+  std::array<float, 16> written{};
+  WriteTransform(m, written);
+  EXPECT_EQ(written, row_major);
+
+  const std::array<float, 12> short_span{};
+  EXPECT_THAT([&] { ReadTransform(short_span); },
+              ThrowsMessage<Error>(HasSubstr("ReadTransform(): a row-major 4x4 transform has 16 elements, got 12")));
+  std::array<float, 9> short_out{};
+  EXPECT_THAT([&] { WriteTransform(m, short_out); },
+              ThrowsMessage<Error>(HasSubstr("WriteTransform(): a row-major 4x4 transform has 16 elements, got 9")));
 }
 
 // ---------------------------------------------------------------------------------------------------------------
