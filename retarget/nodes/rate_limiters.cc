@@ -9,7 +9,7 @@
 
 #include "retarget/core/error.h"
 #include "retarget/graph/parameter_state.h"
-#include "retarget/nodes/rotations.h"  // kMinQuaternionNorm
+#include "retarget/nodes/rotations.h"  // kMinQuaternionNorm, ReadQuaternion
 
 namespace tb::retarget {
 namespace {
@@ -83,14 +83,6 @@ void ValidateConfig(const RateLimiterConfig& config, std::string_view prefix) {
   TB_THROW_UNLESS(!config.max_consecutive_rejections.has_value() || *config.max_consecutive_rejections >= 1, prefix,
                   "max_consecutive_rejections must be unset or >= 1, got ",
                   config.max_consecutive_rejections.value_or(0));
-}
-
-// The unit quaternion of [x, y, z, w], or std::nullopt when it is degenerate (tiny or non-finite norm).
-std::optional<Eigen::Quaterniond> NormalizedQuaternion(double x, double y, double z, double w) {
-  const Eigen::Quaterniond q(w, x, y, z);  // Eigen's constructor is scalar first
-  const double norm = q.norm();
-  if (!std::isfinite(norm) || norm < kMinQuaternionNorm) return std::nullopt;
-  return Eigen::Quaterniond(q.coeffs() / norm);
 }
 
 // The rotation angle (rad) between two unit quaternions, whichever hemisphere each is on.
@@ -246,7 +238,7 @@ void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, 
     EmitLast(output);
     return;
   }
-  const std::optional<Eigen::Quaterniond> orientation = NormalizedQuaternion(pose[3], pose[4], pose[5], pose[6]);
+  const std::optional<Eigen::Quaterniond> orientation = ReadQuaternion(pose.subspan(3, 4));  // [qx, qy, qz, qw]
   const std::int64_t now_ns = context.graph_time.real_time_ns;
 
   if (!latch_.latched()) {
