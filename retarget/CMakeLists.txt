@@ -10,6 +10,7 @@ tb_configure_target(tb_core)
 
 # tb::retarget -- the typed graph (types, buffers, nodes, builder, parameters) and the built-in nodes.
 add_library(tb_retarget
+  dexhand/retargeting_config.cc
   graph/compute_context.cc
   graph/graph.cc
   graph/group_buffer.cc
@@ -35,8 +36,10 @@ add_library(tb_retarget
   nodes/xr_sources.cc
 )
 add_library(tb::retarget ALIAS tb_retarget)
-# No JSON or file I/O in the engine: parameter files, pipeline files and frame lines are tb::pipeline's.
-target_link_libraries(tb_retarget PUBLIC tb::core tb::kinematics Eigen3::Eigen)
+# No JSON or file I/O in the engine: parameter files, pipeline files and frame lines are tb::pipeline's. The one
+# exception is a robot hand's dex-retargeting YAML, which DexHandRetargeter reads with its URDF at construction
+# (retarget/dexhand/); yaml-cpp stays PRIVATE (no header of ours includes its).
+target_link_libraries(tb_retarget PUBLIC tb::core tb::kinematics Eigen3::Eigen PRIVATE yaml-cpp)
 tb_configure_target(tb_retarget)
 
 # tb::pipeline -- declarative pipeline files (YAML or JSON) and the JSON-lines frame format of `teleopbench retarget`.
