@@ -10,6 +10,7 @@ tb_configure_target(tb_core)
 
 # tb::retarget -- the typed graph (types, buffers, nodes, builder, parameters) and the built-in nodes.
 add_library(tb_retarget
+  dexhand/hand_kinematics.cc
   dexhand/retargeting_config.cc
   graph/compute_context.cc
   graph/graph.cc

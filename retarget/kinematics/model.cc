@@ -75,9 +75,20 @@ Model::Model(std::string source, std::vector<std::string> link_names, std::vecto
       movable_.push_back(k);
       joint_names_.push_back(joint.name);
     } else {
+      TB_THROW_UNLESS(!joint.mimic, where, "model '", source_, "': fixed joint '", joint.name, "' has a mimic");
       joint.axis_J.setZero();
       joint.q_index.reset();
     }
+  }
+  for (const Joint& joint : joints_) {
+    if (!joint.mimic) continue;
+    const JointMimic& mimic = *joint.mimic;
+    const bool source_movable = IndexOf(joint_names_, mimic.joint) < joint_names_.size();
+    TB_THROW_UNLESS(source_movable && mimic.joint != joint.name, where, "model '", source_, "': joint '", joint.name,
+                    "' mimics '", mimic.joint, "', which is not another movable joint of the model; its movable "
+                    "joints are ", FormatNameList(joint_names_));
+    TB_THROW_UNLESS(std::isfinite(mimic.multiplier) && std::isfinite(mimic.offset), where, "model '", source_,
+                    "': joint '", joint.name, "' has a mimic multiplier or offset that is not finite");
   }
 
   lower_limits_.resize(static_cast<Eigen::Index>(movable_.size()));

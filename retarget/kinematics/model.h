@@ -53,6 +53,22 @@ enum class JointType { kFixed, kRevolute, kContinuous, kPrismatic };
 /// The URDF spelling of a joint type ("fixed", "revolute", "continuous", "prismatic").
 std::string_view ToString(JointType type);
 
+/// A URDF <mimic>: the joint's position is meant to be multiplier * q[joint] + offset. The model records it, but the
+/// joint stays an ordinary movable joint with its own place in q, as in pinocchio; whoever fills q applies the
+/// coupling (retarget/dexhand/hand_kinematics.h does, as dex-retargeting's MimicJointKinematicAdaptor).
+struct JointMimic {
+  std::string joint;        ///< the mimicked (source) joint: a movable joint of the same model
+  double multiplier = 1.0;  ///< URDF default 1
+  double offset = 0.0;      ///< rad or m; URDF default 0
+};
+
+/// How a URDF is read where consumers differ.
+struct UrdfOptions {
+  /// Keep mimic joints as movable joints with Joint::mimic set, instead of refusing the file. Off by default: a
+  /// consumer that does not apply the coupling would silently treat the joint as independent.
+  bool allow_mimic_joints = false;
+};
+
 /// One URDF joint: the parent-to-child transform at q = 0 and how the child moves.
 struct Joint {
   std::string name;
@@ -69,6 +85,8 @@ struct Joint {
   double effort_limit = 0.0;    ///< N·m or N as given in the URDF <limit>; 0 when absent
   /// Position in q for a movable joint, none for a fixed one. Assigned by the Model (any input value is replaced).
   std::optional<JointIndex> q_index;
+  /// The URDF <mimic> of a movable joint (only with UrdfOptions::allow_mimic_joints), none otherwise.
+  std::optional<JointMimic> mimic;
 
   bool is_movable() const { return type != JointType::kFixed; }
 };
@@ -81,20 +99,22 @@ class Model {
   /// @param source       where the model came from (a file path), used in error messages
   /// @param link_names   every link, root first; a link's parent must come before it
   /// @param joints       joints[k] must have child == LinkIndex{k + 1} and a parent before it; movable joints need a
-  ///                     unit axis (within 1e-9) and lower <= upper; X_PJ must be a rigid transform
+  ///                     unit axis (within 1e-9) and lower <= upper; X_PJ must be a rigid transform; a mimic
+  ///                     must name another movable joint, with a finite multiplier and offset
   /// @throws std::exception if any of that does not hold, or a link or joint name is empty or repeated.
   Model(std::string source, std::vector<std::string> link_names, std::vector<Joint> joints);
 
   /// Loads a URDF file with urdfdom. Movable joints are numbered in depth-first order from the root link, children
   /// in file order (never urdfdom's alphabetical maps). Thread-safe with respect to other teleopbench loads.
   /// @throws std::exception naming the file and the element if the file cannot be read, is not a valid URDF, has a
-  ///         floating, planar or other multi-DOF joint, a mimic joint, or a movable joint with a zero axis or
-  ///         lower > upper.
-  static Model FromUrdfFile(const std::string& path);
+  ///         floating, planar or other multi-DOF joint, a mimic joint (unless `options` allows them; then a mimic
+  ///         of a joint that is not movable), or a movable joint with a zero axis or lower > upper.
+  static Model FromUrdfFile(const std::string& path, const UrdfOptions& options = {});
 
   /// Same as FromUrdfFile for URDF text held in memory; `source_name` stands for the file name in messages.
   /// Mesh file names are not resolved (kinematics never reads them).
-  static Model FromUrdfString(const std::string& urdf_xml, const std::string& source_name);
+  static Model FromUrdfString(const std::string& urdf_xml, const std::string& source_name,
+                              const UrdfOptions& options = {});
 
   /// The file (or source name) the model came from.
   const std::string& source() const { return source_; }

@@ -70,9 +70,10 @@ class OutputHandlerGuard {
   OutputHandlerGuard& operator=(const OutputHandlerGuard&) = delete;
 };
 
-// Where messages start: "kin::Model::FromUrdfFile(): URDF file 'x.urdf': ".
+// Where messages start: "kin::Model::FromUrdfFile(): URDF file 'x.urdf': ", and how the file is read.
 struct Context {
   std::string prefix;
+  UrdfOptions options;
 };
 
 // The <joint> elements directly under <robot>, in document order, and a check of their type attribute.
@@ -144,9 +145,12 @@ Joint ConvertJoint(const urdf::Joint& source, LinkIndex parent, LinkIndex child,
     default:
       TB_THROW(context.prefix, what, " has an unknown type");
   }
-  TB_THROW_UNLESS(source.mimic == nullptr, context.prefix, what, " mimics joint '",
-                  source.mimic ? source.mimic->joint_name : std::string(),
+  TB_THROW_UNLESS(source.mimic == nullptr || context.options.allow_mimic_joints, context.prefix, what,
+                  " mimics joint '", source.mimic ? source.mimic->joint_name : std::string(),
                   "': mimic joints are not supported; declare it as an independent joint");
+  if (source.mimic) {
+    joint.mimic = JointMimic{source.mimic->joint_name, source.mimic->multiplier, source.mimic->offset};
+  }
   joint.X_PJ = ToIsometry(source.parent_to_joint_origin_transform);
 
   if (!joint.is_movable()) return joint;
@@ -210,14 +214,14 @@ Model BuildModel(const std::string& xml, std::string source, const Context& cont
 
 }  // namespace
 
-Model Model::FromUrdfFile(const std::string& path) {
-  const Context context{"kin::Model::FromUrdfFile(): URDF file '" + path + "': "};
+Model Model::FromUrdfFile(const std::string& path, const UrdfOptions& options) {
+  const Context context{"kin::Model::FromUrdfFile(): URDF file '" + path + "': ", options};
   const std::string text = ReadRegularFile(path, kMaxConfigFileBytes, "kin::Model::FromUrdfFile()", "URDF file");
   return BuildModel(text, path, context);
 }
 
-Model Model::FromUrdfString(const std::string& urdf_xml, const std::string& source_name) {
-  const Context context{"kin::Model::FromUrdfString(): URDF '" + source_name + "': "};
+Model Model::FromUrdfString(const std::string& urdf_xml, const std::string& source_name, const UrdfOptions& options) {
+  const Context context{"kin::Model::FromUrdfString(): URDF '" + source_name + "': ", options};
   return BuildModel(urdf_xml, source_name, context);
 }
 

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -568,6 +569,54 @@ TEST(KinematicsErrorTest, MimicJoint) {
               ThrowsMessage<tb::Error>(AllOf(HasSubstr("URDF file '" + path + "': joint 'follower' (a -> b) mimics "
                                                        "joint 'leader'"),
                                              HasSubstr("mimic joints are not supported"))));
+}
+
+// With UrdfOptions::allow_mimic_joints the mimic joint stays a movable joint (pinocchio's view) and its coupling is
+// recorded, URDF defaults included (multiplier 1, offset 0); forward kinematics does not apply it.
+TEST(KinematicsModelTest, MimicJointsAreKeptWhenAllowed) {
+  const std::string urdf = R"(<?xml version="1.0"?>
+<robot name="mimic">
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/>
+  <joint name="leader" type="revolute"><parent link="base"/><child link="a"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="follower" type="revolute"><parent link="a"/><child link="b"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <mimic joint="leader" multiplier="-0.5" offset="0.25"/></joint>
+  <joint name="plain" type="revolute"><parent link="b"/><child link="c"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <mimic joint="leader"/></joint>
+</robot>
+)";
+  const Model model = Model::FromUrdfString(urdf, "mimic.urdf", UrdfOptions{.allow_mimic_joints = true});
+  ASSERT_THAT(model.joint_names(), ElementsAre("leader", "follower", "plain"));
+  EXPECT_FALSE(model.joint(JointIndex{0}).mimic.has_value());
+  const std::optional<JointMimic>& follower = model.joint(JointIndex{1}).mimic;
+  ASSERT_TRUE(follower.has_value());
+  EXPECT_EQ(follower->joint, "leader");
+  EXPECT_EQ(follower->multiplier, -0.5);
+  EXPECT_EQ(follower->offset, 0.25);
+  const std::optional<JointMimic>& plain = model.joint(JointIndex{2}).mimic;
+  ASSERT_TRUE(plain.has_value());
+  EXPECT_EQ(plain->multiplier, 1.0);
+  EXPECT_EQ(plain->offset, 0.0);
+  // Without the option the same text is refused, as before.
+  EXPECT_THAT([&] { Model::FromUrdfString(urdf, "mimic.urdf"); },
+              ThrowsMessage<tb::Error>(HasSubstr("mimic joints are not supported")));
+}
+
+TEST(KinematicsErrorTest, MimicOfAnUnknownJoint) {
+  const std::string urdf = R"(<?xml version="1.0"?>
+<robot name="mimic">
+  <link name="base"/><link name="a"/>
+  <joint name="follower" type="revolute"><parent link="base"/><child link="a"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <mimic joint="nobody"/></joint>
+</robot>
+)";
+  EXPECT_THAT([&] { Model::FromUrdfString(urdf, "mimic.urdf", UrdfOptions{.allow_mimic_joints = true}); },
+              ThrowsMessage<tb::Error>(AllOf(HasSubstr("model 'mimic.urdf': joint 'follower' mimics 'nobody', which "
+                                                       "is not another movable joint"),
+                                             HasSubstr("[follower]"))));
 }
 
 TEST(KinematicsErrorTest, ZeroAxis) {
