@@ -11,7 +11,9 @@ tb_configure_target(tb_core)
 # tb::retarget -- the typed graph (types, buffers, nodes, builder, parameters) and the built-in nodes.
 add_library(tb_retarget
   dexhand/hand_kinematics.cc
+  dexhand/optimizer.cc
   dexhand/retargeting_config.cc
+  dexhand/seq_retargeting.cc
   graph/compute_context.cc
   graph/graph.cc
   graph/group_buffer.cc
@@ -39,8 +41,8 @@ add_library(tb_retarget
 add_library(tb::retarget ALIAS tb_retarget)
 # No JSON or file I/O in the engine: parameter files, pipeline files and frame lines are tb::pipeline's. The one
 # exception is a robot hand's dex-retargeting YAML, which DexHandRetargeter reads with its URDF at construction
-# (retarget/dexhand/); yaml-cpp stays PRIVATE (no header of ours includes its).
-target_link_libraries(tb_retarget PUBLIC tb::core tb::kinematics Eigen3::Eigen PRIVATE yaml-cpp)
+# (retarget/dexhand/); yaml-cpp and NLopt stay PRIVATE (no header of ours includes theirs).
+target_link_libraries(tb_retarget PUBLIC tb::core tb::kinematics Eigen3::Eigen PRIVATE yaml-cpp NLopt::nlopt)
 tb_configure_target(tb_retarget)
 
 # tb::pipeline -- declarative pipeline files (YAML or JSON) and the JSON-lines frame format of `teleopbench retarget`.

@@ -17,6 +17,7 @@ tb_add_test(retarget_tests
     retarget/atomic_file_test.cc
     retarget/dex_config_test.cc
     retarget/dex_kinematics_test.cc
+    retarget/dex_optimizer_test.cc
     retarget/graph_test.cc
     retarget/joint_state_ee_pose_test.cc
     retarget/joint_state_retargeter_test.cc
