@@ -11,6 +11,7 @@ add_library(tb_cli
   cli/data_files.cc
   cli/device_commands.cc
   cli/live_parameters.cc
+  cli/progress_line.cc
   cli/recording_commands.cc
   cli/render_command.cc
   cli/retarget_command.cc

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   // A stop signal must not leave a command's temporary files behind (see retarget/core/atomic_file.h).
   tb::InstallTemporaryCleanupOnSignals();
   CLI::App app("teleopbench: Isaac Teleop's retargeting engine in C++, and a testbench for it", "teleopbench");
-  app.set_version_flag("--version", std::string("teleopbench ") + TB_VERSION);
+  const std::string version = std::string("teleopbench ") + TB_VERSION;
+  app.set_version_flag("--version", version);
   app.require_subcommand(1);
   app.failure_message(FailureMessage);
   // One file per subcommand; each adds itself here.
@@ -44,6 +45,10 @@ int main(int argc, char** argv) {
   tb::cli::AddDeviceCommands(app);
   tb::cli::AddRecordingCommands(app);
   tb::cli::AddRenderCommand(app);
+  // CLI11 gives a version flag to one app, not to its subcommands: `teleopbench run --version` prints the same line.
+  for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
+    command->set_version_flag("--version", version);
+  }
 
   try {
     // Subcommand callbacks run inside parse(), so a command's exceptions arrive here too.

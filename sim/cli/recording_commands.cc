@@ -84,6 +84,29 @@ void PrintGaps(std::vector<std::uint64_t>& times) {
   std::printf("\n");
 }
 
+// --compression NAME. A CheckedTransformer over the enum printed the enum's byte values as raw characters in the help
+// line and in the error; the flag takes the name (checked against the list) and parses it itself.
+void AddCompressionOption(CLI::App* command, mcap::Compression& compression) {
+  command
+      ->add_option_function<std::string>(
+          "--compression", [&compression](const std::string& name) { compression = mcap::ParseCompression(name); },
+          "chunk compression (zstd and lz4 files are not read by Isaac Teleop's replay)")
+      ->type_name("NAME")
+      ->transform(CLI::IsMember({"none", "zstd", "lz4"}, CLI::ignore_case))  // a transform: "ZSTD" becomes "zstd"
+      ->default_str("none");
+}
+
+// Isaac Teleop builds foxglove's mcap library without zstd and lz4 (MCAP_COMPRESSION_NO_ZSTD, MCAP_COMPRESSION_NO_LZ4
+// in NVIDIA/IsaacTeleop@a5a80797:deps/third_party/CMakeLists.txt), so its replay cannot read compressed chunks.
+void WarnIfCompressed(std::string_view caller, mcap::Compression compression) {
+  if (compression == mcap::Compression::kNone) return;
+  const std::string_view name = mcap::CompressionName(compression);
+  std::fprintf(stderr,
+               "%.*s: warning: --compression %.*s: Isaac Teleop's own replay cannot read this file (its mcap library "
+               "is built without zstd and lz4); use --compression none for a recording it replays\n",
+               static_cast<int>(caller.size()), caller.data(), static_cast<int>(name.size()), name.data());
+}
+
 }  // namespace
 
 // `record --device xr:figure8`: the synthetic controller's samples at --rate for --duration, on its own clock
@@ -123,12 +146,14 @@ void RunRecord(const RecordOptions& options) {
   if (spec.kind == StreamKind::kXr) {
     TB_USAGE_UNLESS(spec.xr == "figure8", "record: --device ", options.device,
                     ": only the synthetic xr:figure8 is recorded (an XR recording is already one)");
+    WarnIfCompressed("record", options.compression);
     RecordXrFigureEight(options);
     return;
   }
   std::unique_ptr<devices::LeaderDevice> device = MakeDevice(spec, options);
   device->Open();
   device->Activate();
+  WarnIfCompressed("record", options.compression);  // once the recording is sure to start
 
   mcap::JointStateRecorderOptions recorder_options;
   recorder_options.source = options.source;
@@ -306,6 +331,7 @@ void RunConvert(const ConvertOptions& options) {
     devices::McapTraceWriteOptions write;
     write.source = options.source;
     write.compression = options.compression;
+    WarnIfCompressed("convert", options.compression);
     devices::SaveMcapTrace(trace, out.path, write);
     std::fprintf(stderr, "convert: %zu frames '%s' -> '%s'\n", trace.frames.size(), options.in.c_str(),
                  options.out.c_str());
@@ -326,9 +352,6 @@ void RunConvert(const ConvertOptions& options) {
 }
 
 void AddRecordingCommands(CLI::App& app) {
-  static const std::map<std::string, mcap::Compression> kCompressions = {
-      {"none", mcap::Compression::kNone}, {"zstd", mcap::Compression::kZstd}, {"lz4", mcap::Compression::kLz4}};
-
   auto record_options = std::make_shared<RecordOptions>();
   CLI::App* record = app.add_subcommand("record", "Record a leader device to MCAP (Isaac Teleop's joint-state layout)");
   record->add_option("--device", record_options->device,
@@ -346,8 +369,7 @@ void AddRecordingCommands(CLI::App& app) {
   record->add_option("--source", record_options->source, "topic prefix: <source>/joint_state[_tracked]")
       ->capture_default_str();
   record->add_option("--calibration", record_options->calibration, "so101: LeRobot calibration JSON");
-  record->add_option("--compression", record_options->compression, "chunk compression: none | zstd | lz4")
-      ->transform(CLI::CheckedTransformer(kCompressions, CLI::ignore_case));
+  AddCompressionOption(record, record_options->compression);
   record->add_flag("--strict", record_options->strict, "mcap:FILE: refuse a recording that was cut short");
   record->callback([record_options] { RunRecord(*record_options); });
 
@@ -368,8 +390,7 @@ void AddRecordingCommands(CLI::App& app) {
   convert->add_option("--gripper-scale", convert_options->gripper_scale,
                       "factor on the gripper column (default 0.01 for CSV -> MCAP: percent -> fraction; 100 back)")
       ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
-  convert->add_option("--compression", convert_options->compression, "chunk compression: none | zstd | lz4")
-      ->transform(CLI::CheckedTransformer(kCompressions, CLI::ignore_case));
+  AddCompressionOption(convert, convert_options->compression);
   convert->add_flag("--strict", convert_options->strict,
                     "Refuse an MCAP input that was cut short (default: convert the part kept, with a warning)");
   convert->callback([convert_options] { RunConvert(*convert_options); });

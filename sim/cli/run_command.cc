@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "sim/cli/stream_spec.h"
 #include "sim/cli/data_files.h"
 #include "sim/cli/live_parameters.h"
+#include "sim/cli/progress_line.h"
 #include "sim/cli/scenario.h"
 #include "sim/cli/usage.h"
 #include "sim/loop/capture.h"
@@ -95,27 +97,31 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
   return MakeLeaderDevice(spec, stream);
 }
 
-// On a terminal, one line on stderr that updates as the run goes (sim time, frames captured); nothing when stdout is
-// not a terminal (CI logs, pipes). Forwards every call to the capture, if any.
-class ProgressLine final : public loop::TickObserver {
+// When stderr is a terminal, the shared progress line (sim/cli/progress_line.h) as the run goes: sim time, percent,
+// ETA, frames captured; nothing otherwise (CI logs, pipes, tests). Forwards every call to the capture, if any.
+class RunProgress final : public loop::TickObserver {
  public:
-  ProgressLine(loop::TickObserver* inner, const loop::RunCapture* capture, double duration_s)
+  RunProgress(loop::TickObserver* inner, const loop::RunCapture* capture, double duration_s)
       : inner_(inner), capture_(capture), duration_s_(duration_s) {}
   void OnRunStart(const loop::ClosedLoop& loop) override {
+    start_ = std::chrono::steady_clock::now();
     if (inner_ != nullptr) inner_->OnRunStart(loop);
   }
   void OnTick(const loop::ClosedLoop& loop, sim::Data& data, std::int64_t end_ns) override {
     if (inner_ != nullptr) inner_->OnTick(loop, data, end_ns);
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    std::fprintf(stderr, "\rteleopbench run: %6.2f / %.2f s of sim time", static_cast<double>(end_ns) * 1e-9,
-                 duration_s_);
-    if (capture_ != nullptr) std::fprintf(stderr, ", %lld frames", static_cast<long long>(capture_->frames()));
-    std::fflush(stderr);
+    if (!line_.Due()) return;
+    const double t_s = static_cast<double>(end_ns) * 1e-9;
+    const double fraction = duration_s_ > 0.0 ? std::min(t_s / duration_s_, 1.0) : 1.0;
+    const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    char frames[32] = "";
+    if (capture_ != nullptr) {
+      std::snprintf(frames, sizeof(frames), "  %lld frames", static_cast<long long>(capture_->frames()));
+    }
+    line_.Show("teleopbench run: t %.1f/%.1f s  %3.0f %%  ETA %.0f s%s", t_s, duration_s_, 100.0 * fraction,
+               ProgressLine::EtaSeconds(elapsed_s, fraction), frames);
   }
   void OnRunEnd(const loop::ClosedLoop& loop) override {
-    std::fputs("\r\033[K", stderr);  // clear the line for the summary
+    line_.Clear();  // for the summary
     if (inner_ != nullptr) inner_->OnRunEnd(loop);
   }
 
@@ -123,7 +129,8 @@ class ProgressLine final : public loop::TickObserver {
   loop::TickObserver* inner_;
   const loop::RunCapture* capture_;
   double duration_s_;
-  std::chrono::steady_clock::time_point last_{};
+  ProgressLine line_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 // The capture's settings from the flags (the files are placed in the run's output folder later).
@@ -405,8 +412,8 @@ void RunClosedLoop(RunOptions options) {
     capture.emplace(model, *capture_config);
     closed_loop.SetObserver(&*capture);
   }
-  std::optional<ProgressLine> progress;
-  if (::isatty(STDOUT_FILENO) != 0 && ::isatty(STDERR_FILENO) != 0) {
+  std::optional<RunProgress> progress;
+  if (::isatty(STDERR_FILENO) != 0) {
     progress.emplace(capture ? &*capture : nullptr, capture ? &*capture : nullptr, options.loop.duration_s);
     closed_loop.SetObserver(&*progress);
   }

@@ -25,6 +25,7 @@
 #include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
 #include "retarget/core/read_file.h"
+#include "sim/cli/progress_line.h"
 #include "sim/cli/scenario.h"
 #include "sim/cli/self_process.h"
 #include "sim/cli/usage.h"
@@ -270,21 +271,25 @@ class Tuner {
     }
   }
 
-  void ShowProgress(Clock::time_point start, bool final) const {
+  // The shared progress line while searching (a terminal only); the final count on a line of its own, always.
+  void ShowProgress(Clock::time_point start, bool final) {
+    if (!final && !progress_.Due()) return;
     const int done = done_.load();
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    const double eta = done > 0 ? elapsed / done * (options_.budget - done) : 0.0;
     double best = 0.0;
     {
       const std::lock_guard<std::mutex> lock(best_mutex_);
       best = best_;
     }
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
-    if (!tty && !final) return;
-    std::fprintf(stderr, "%stune: %d/%d evaluations, best %s %.6g, %.0f s%s%s", tty ? "\r" : "", done,
-                 options_.budget, options_.objective.c_str(), best, elapsed,
-                 final ? "" : (", ETA " + std::to_string(static_cast<int>(eta)) + " s").c_str(),
-                 final ? "\n" : "   ");
+    if (!final) {
+      progress_.Show("tune: %d/%d evaluations, best %s %.6g, %.0f s, ETA %.0f s", done, options_.budget,
+                     options_.objective.c_str(), best, elapsed,
+                     ProgressLine::EtaSeconds(elapsed, static_cast<double>(done) / options_.budget));
+      return;
+    }
+    progress_.Clear();
+    std::fprintf(stderr, "tune: %d/%d evaluations, best %s %.6g, %.0f s\n", done, options_.budget,
+                 options_.objective.c_str(), best, elapsed);
   }
 
   const TuneOptions& options_;
@@ -296,6 +301,7 @@ class Tuner {
   mutable std::mutex best_mutex_;  // guards best_ and failure_
   double best_ = std::numeric_limits<double>::infinity();
   std::exception_ptr failure_;
+  ProgressLine progress_;
 };
 
 std::string HistoryCsv(const std::vector<Parameter>& parameters, const std::vector<Evaluation>& evaluations) {

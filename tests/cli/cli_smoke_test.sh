@@ -129,4 +129,58 @@ status=0
 [[ $status -eq 2 && ! -e "$work/late.png" ]] || fail "render --time past the run exited with $status"
 grep -qF "render: --time 5: '$series' spans 0 to 1 s" "$work/late.err" || fail "render --time error: $(cat "$work/late.err")"
 
+# --version on every subcommand (the ones --help lists) prints what `teleopbench --version` does, and exits 0.
+commands=$(sed -n '/^Subcommands:/,$p' <<<"$help" | awk '/^  [a-z]/ { print $1 }')
+[[ $(wc -w <<<"$commands") -ge 10 ]] || fail "--help lists too few subcommands: $commands"
+for command in $commands; do
+  command_version=$("$bin" "$command" --version 2>&1) || fail "$command --version exited with $?"
+  [[ $command_version == "$version" ]] || fail "$command --version printed '$command_version'"
+done
+
+# --compression: a help line of plain text, a one-line usage error for a name not in the list, and a warning that
+# Isaac Teleop's replay (its mcap library built without zstd and lz4) cannot read a compressed file.
+csv="$src/recordings/so101_bipu_startled.csv"
+for command in record convert; do
+  command_help=$("$bin" "$command" --help)
+  grep -qF -- '--compression NAME:{none,zstd,lz4}=none' <<<"$command_help" ||
+    fail "$command --help: $(grep -A1 -- --compression <<<"$command_help")"
+  ! LC_ALL=C grep -q '[[:cntrl:]]' <<<"$command_help" || fail "$command --help has control characters"
+done
+status=0
+"$bin" convert "$csv" "$work/bogus.mcap" --compression bogus 2>"$work/bogus.err" || status=$?
+[[ $status -eq 2 && $(wc -l <"$work/bogus.err") -eq 1 ]] || fail "--compression bogus: exit $status: $(cat "$work/bogus.err")"
+grep -qF -- "--compression: bogus not in {none,zstd,lz4}" "$work/bogus.err" || fail "--compression bogus: $(cat "$work/bogus.err")"
+warning="warning: --compression zstd: Isaac Teleop's own replay cannot read this file"
+"$bin" convert "$csv" "$work/zstd.mcap" --compression ZSTD 2>"$work/zstd.err" || fail "convert --compression ZSTD: $(cat "$work/zstd.err")"
+grep -qF "convert: $warning" "$work/zstd.err" || fail "convert --compression zstd gave no warning: $(cat "$work/zstd.err")"
+"$bin" inspect "$work/zstd.mcap" | grep -q '^chunks:   [0-9]*, [0-9]* zstd' || fail "convert --compression ZSTD wrote no zstd chunks"
+"$bin" record --device synthetic --sim-clock --duration 0.1 --compression lz4 --out "$work/lz4.mcap" 2>"$work/lz4.err" ||
+  fail "record --compression lz4: $(cat "$work/lz4.err")"
+grep -qF "record: ${warning/zstd/lz4}" "$work/lz4.err" || fail "record --compression lz4 gave no warning: $(cat "$work/lz4.err")"
+"$bin" convert "$csv" "$work/none.mcap" --compression none 2>"$work/none.err" || fail "convert --compression none"
+! grep -q warning "$work/none.err" || fail "convert --compression none warned: $(cat "$work/none.err")"
+
+# Every output path creates its parent folders (--out of record, retarget, render, run and test; convert's OUT).
+new=$work/new
+"$bin" record --device synthetic --sim-clock --duration 0.1 --out "$new/record/a/rec.mcap" 2>/dev/null ||
+  fail "record into a new folder exited with $?"
+"$bin" record --device xr:figure8 --duration 0.1 --out "$new/record_xr/a/rec.mcap" 2>/dev/null ||
+  fail "record xr:figure8 into a new folder exited with $?"
+"$bin" convert "$csv" "$new/convert/a/trace.mcap" 2>/dev/null || fail "convert to a new folder (MCAP) exited with $?"
+"$bin" convert "$new/convert/a/trace.mcap" "$new/convert/b/trace.csv" 2>/dev/null ||
+  fail "convert to a new folder (CSV) exited with $?"
+"$bin" retarget --pipeline "$pipeline" --frames "$frames" --out "$new/retarget/a/out.jsonl" 2>/dev/null ||
+  fail "retarget into a new folder exited with $?"
+"$bin" render "$src/scenes/so101_follower.xml" --size 32x32 --out "$new/render/a/still.png" 2>/dev/null ||
+  fail "render into a new folder exited with $?"
+"$bin" run --duration 0.2 --video=false --plots=false --quiet --out "$new/run/a/out" 2>/dev/null ||
+  fail "run into a new folder exited with $?"
+printf 'name: tiny\nduration: 0.2\nvideo: false\nplots: false\n' >"$work/tiny.yaml"
+"$bin" test "$work/tiny.yaml" --out "$new/test/a/out" --junit "$new/test/b/junit.xml" >/dev/null 2>&1 ||
+  fail "test into new folders exited with $?"
+for file in record/a/rec.mcap record_xr/a/rec.mcap convert/a/trace.mcap convert/b/trace.csv retarget/a/out.jsonl \
+  render/a/still.png run/a/out/report.json test/a/out/tiny/report.json test/b/junit.xml; do
+  [[ -s $new/$file ]] || fail "no $file in the new folders: $(cd "$new" && find . | sort)"
+done
+
 echo "cli_smoke: OK"

@@ -47,6 +47,35 @@ for key in '"preset": "kp998_kv"' '"initial_pose": "leader"' '"limit_excess"' '"
   grep -qF -- "$key" "$work/joint/report.json" || fail "report.json lacks $key"
 done
 
+# Progress (sim/cli/progress_line.h): on a terminal, one line on stderr rewritten in place (a carriage return, the
+# line, erase to its end), at most about 10 times a second, and erased before the summary; to a pipe, nothing.
+! grep -qF 'teleopbench run: t ' "$work/joint.err" || fail "progress went to a pipe: $(cat -A "$work/joint.err")"
+! grep -q $'[\r\033]' "$work/joint.err" || fail "control characters went to a pipe: $(cat -A "$work/joint.err")"
+# on_a_terminal OUT COMMAND...: COMMAND with stdin, stdout and stderr on a pseudo-terminal (util-linux script, else
+# Python's pty module); what it printed there goes to OUT, and its exit status is the command's.
+on_a_terminal() {
+  local out=$1
+  shift
+  if command -v script >/dev/null; then
+    script -qec "$(printf '%q ' "$@")" /dev/null </dev/null >"$out"
+  else
+    python3 -c 'import os, pty, sys; sys.exit(os.waitstatus_to_exitcode(pty.spawn(sys.argv[1:])))' "$@" \
+      </dev/null >"$out"
+  fi
+}
+on_a_terminal "$work/tty.out" "$bin" run --duration 4 --video=false --plots=false --out "$work/tty" ||
+  fail "run on a terminal exited with $?: $(cat -A "$work/tty.out")"
+grep -qE $'\rteleopbench run: t [0-9]+\\.[0-9]/4\\.0 s +[0-9]+ %  ETA [0-9]+ s\033\\[K' "$work/tty.out" ||
+  fail "no progress line on a terminal: $(head -c 600 "$work/tty.out" | cat -A)"
+grep -qF $'\033[K\r\033[Kinitial pose leader' "$work/tty.out" ||
+  fail "the progress line was not erased before the summary: $(head -c 2000 "$work/tty.out" | cat -A)"
+python3 - "$work/tty.out" "$work/tty/report.json" <<'PY' || fail "progress lines came faster than 10 a second"
+import json, sys
+lines = open(sys.argv[1], "rb").read().count(b"\rteleopbench run: t ")
+wall_s = json.load(open(sys.argv[2]))["performance"]["wall_time_s"]
+assert 1 <= lines <= 10 * wall_s + 2, (lines, wall_s)
+PY
+
 # --preset's help lists every gain preset the bundled scene declares.
 help=$("$bin" run --help)
 for preset in $(grep -o 'gain_preset:[A-Za-z0-9_.]*' scenes/so101_follower.xml | cut -d: -f2); do

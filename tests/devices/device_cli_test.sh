@@ -24,6 +24,19 @@ done
 grep -q '"homing_offset"' "$dir/calib.json"
 ls "$dir" | grep -q '\.tmp' && { echo "FAIL: a temporary file was left behind"; exit 1; }
 
+# Feetech's 250000 baud (set through termios2, no termios constant) on the same bus, into a folder made for it; a rate
+# the driver cannot set is refused in one line that lists the rates it can.
+"$teleopbench" calibrate --port "$dir/so101" --baud 250000 --out "$dir/calibrations/250k/calib.json" --yes \
+  --sweep-seconds 1.1 </dev/null 2>"$dir/calibrate_250k.log" || { echo "FAIL: calibrate at 250000"; cat "$dir/calibrate_250k.log"; exit 1; }
+grep -q '"gripper": {' "$dir/calibrations/250k/calib.json" || { echo "FAIL: calibrate at 250000 wrote no gripper"; exit 1; }
+set +e
+"$teleopbench" calibrate --port "$dir/so101" --baud 123456 --out "$dir/x.json" --yes 2>"$dir/baud.log"
+code=$?
+set -e
+[[ $code -eq 1 && $(wc -l <"$dir/baud.log") -eq 1 ]] || { echo "FAIL: --baud 123456 exited with $code"; cat "$dir/baud.log"; exit 1; }
+grep -q "unsupported baud rate 123456 for '$dir/so101'; supported: \[.*128000, .*250000, " "$dir/baud.log" ||
+  { echo "FAIL: --baud 123456: $(cat "$dir/baud.log")"; exit 1; }
+
 # A missing port is named in a one-line error, exit code 1.
 set +e
 "$teleopbench" calibrate --port "$dir/missing" --out "$dir/x.json" --yes 2>"$dir/missing.log"
