@@ -15,9 +15,7 @@
 namespace tb::feetech {
 
 struct EmulatedSo101LeaderConfig {
-  /// link_path empty: a fresh path under the temporary directory. Its calibration, angle convention and ids are
-  /// the leader's (set from `leader`).
-  EmulatedBusConfig bus;
+  EmulatedBusConfig bus;    ///< link_path empty: a fresh path under the temporary directory
   So101LeaderConfig leader;  ///< port is set to the bus's link
 };
 
