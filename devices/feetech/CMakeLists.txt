@@ -7,6 +7,7 @@ add_library(tb_feetech
   serial_speed.cc
   bus.cc
   calibration.cc
+  angle_convention.cc
   so101_leader.cc
   emulated_bus.cc
   emulated_leader.cc

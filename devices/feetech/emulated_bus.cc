@@ -119,9 +119,24 @@ EmulatedBus::EmulatedBus(EmulatedBusConfig config) : config_(std::move(config)),
     trace_time_s_.push_back(static_cast<double>(frames[k].sample_time_ns - frames.front().sample_time_ns) * 1e-9);
     trace_rows_.push_back(row);
   }
+  if (config_.calibration) {
+    for (std::size_t i = 0; i < kSo101Joints; ++i) {
+      const MotorCalibration* motor = config_.calibration->Find(kSo101JointNames[i]);
+      if (motor == nullptr) {
+        std::vector<std::string> names;
+        for (const MotorCalibration& m : config_.calibration->motors) names.push_back(m.name);
+        TB_THROW("EmulatedBus(): the calibration has no joint '", kSo101JointNames[i], "'; it has ",
+                 FormatNameList(names));
+      }
+      motors_[i] = *motor;
+      conversions_[i] = JointConversion(*motor, i == kGripperIndex, config_.angle_convention);
+    }
+  }
   for (std::size_t i = 0; i < kSo101Joints; ++i) {
     Servo& servo = servos_[i];
     servo.id = config_.ids[i];
+    // A LeRobot-calibrated servo holds the file's offset (0 without a calibration, or for a plain-text one).
+    StoreU16(EncodeSignMagnitude(motors_[i].homing_offset, kHomingOffsetSignBit), &servo.table[reg::kHomingOffset]);
     StoreU16(kModelSts3215, &servo.table[reg::kModelNumber]);
     servo.table[reg::kId] = servo.id;
     servo.table[reg::kReturnDelay] = static_cast<std::uint8_t>(config_.return_delay_us / 2);
@@ -387,9 +402,15 @@ void EmulatedBus::RefreshPresentPositions() {
     Servo& servo = servos_[i];
     const int offset = DecodeSignMagnitude(LoadU16(&servo.table[reg::kHomingOffset]), kHomingOffsetSignBit);
     // The servo reports Actual - Homing_Offset, wrapped onto the encoder's 0..4095.
-    const int present = ((EmulatedActualTicks(i, joints[i]) - offset) % kTicksPerTurn + kTicksPerTurn) % kTicksPerTurn;
+    const int present = ((ActualTicks(i, joints[i]) - offset) % kTicksPerTurn + kTicksPerTurn) % kTicksPerTurn;
     StoreU16(static_cast<std::uint16_t>(present), &servo.table[reg::kPresentPosition]);
   }
+}
+
+int EmulatedBus::ActualTicks(std::size_t index, double value) const {
+  if (!config_.calibration) return EmulatedActualTicks(index, value);
+  // The tick the driver reads back as `value`, in the file's homed frame; the servo reports Actual - Homing_Offset.
+  return conversions_[index].ToTicks(value) + motors_[index].homing_offset;
 }
 
 void EmulatedBus::SleepUntil(std::int64_t deadline_ns) {

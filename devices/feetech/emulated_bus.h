@@ -12,19 +12,26 @@
 //   arm joints (radians):     ticks = 2048 + round(rad * 4096 / 2pi)
 //   gripper (LeRobot percent, 0 = closed .. 100 = open): ticks = 2000 + round(percent / 100 * 1000), i.e. the
 //   gripper range 2000..3000 of IsaacTeleop's README and of LeRobot's IsaacTeleop bridge defaults.
-// The synthetic leader's gripper in [0, 1] is taken as a fraction of that range.
+// The synthetic leader's gripper in [0, 1] is taken as a fraction of that range. That is the mapping with no
+// calibration. With one (the calibration the driver reading the bus uses), the servos invert the driver's rule
+// instead, so that the driver reads the trace back within a tick in either angle convention: a joint, in radians,
+// reports JointConversion::ToTicks(rad) (angle_convention.h; the gripper then stops at the calibration's gripper
+// range), and each servo starts with the file's Homing_Offset, as an arm LeRobot calibrated holds it.
 
 #include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <span>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "devices/feetech/angle_convention.h"
+#include "devices/feetech/calibration.h"
 #include "devices/feetech/protocol.h"
 #include "retarget/core/joint_state.h"
 
@@ -68,6 +75,10 @@ struct EmulatedBusConfig {
   /// retries of fewer servos see the row of the read they repeat.
   bool step_per_sync_read = false;
   EmulatedFaults faults;
+  /// The calibration and convention of the driver that reads this bus, whose rule the servos invert (above);
+  /// nullopt: the fixed mapping. The servos' ids stay `ids`.
+  std::optional<Calibration> calibration;
+  AngleConvention angle_convention = AngleConvention::kIsaac;
 };
 
 /// Counters of what the emulator did (read from any thread).
@@ -128,6 +139,8 @@ class EmulatedBus {
   // Sends one status packet at the time the wire would deliver it; `bus_ns` is when the bus becomes free.
   void Reply(Servo& servo, std::span<const std::uint8_t> data, std::int64_t& bus_ns);
   void RefreshPresentPositions();
+  // Actual ticks of servo `index` reporting joint value `value` (the mapping in the file comment).
+  int ActualTicks(std::size_t index, double value) const;
   Servo* FindServo(std::uint8_t id);
   std::array<double, kSo101Joints> CurrentJoints();
   void SleepUntil(std::int64_t deadline_ns);
@@ -154,6 +167,9 @@ class EmulatedBus {
   // The trace in servo order, resolved by joint name once.
   std::vector<double> trace_time_s_;
   std::vector<std::array<double, kSo101Joints>> trace_rows_;
+  // With a calibration: each joint's motor and rule, resolved by name once.
+  std::array<MotorCalibration, kSo101Joints> motors_{};
+  std::array<JointConversion, kSo101Joints> conversions_{};
   bool stepped_ = false;
   std::array<std::uint8_t, 1024> rx_{};
   std::size_t rx_size_ = 0;

@@ -22,6 +22,17 @@ EmulatedSo101Leader::EmulatedSo101Leader(EmulatedSo101LeaderConfig config) : con
   if (config_.bus.link_path.empty()) config_.bus.link_path = FreshLinkPath();
   config_.leader.port = config_.bus.link_path;
   config_.leader.baud_rate = config_.bus.baud_rate;
+  // The servos invert the driver's own rule, so that the driver reads the trace back whatever its calibration and
+  // convention; and they answer at the ids the calibration gives.
+  config_.bus.calibration = config_.leader.calibration;
+  config_.bus.angle_convention = config_.leader.angle_convention;
+  if (config_.leader.calibration) {
+    for (std::size_t i = 0; i < kSo101Joints; ++i) {
+      if (const MotorCalibration* motor = config_.leader.calibration->Find(kSo101JointNames[i])) {
+        config_.bus.ids[i] = static_cast<std::uint8_t>(motor->id);
+      }
+    }
+  }
 }
 
 EmulatedSo101Leader::~EmulatedSo101Leader() { StopEmulator(); }  // the hooks are not called from a destructor

@@ -15,7 +15,9 @@
 namespace tb::feetech {
 
 struct EmulatedSo101LeaderConfig {
-  EmulatedBusConfig bus;    ///< link_path empty: a fresh path under the temporary directory
+  /// link_path empty: a fresh path under the temporary directory. Its calibration, angle convention and ids are
+  /// the leader's (set from `leader`).
+  EmulatedBusConfig bus;
   So101LeaderConfig leader;  ///< port is set to the bus's link
 };
 

@@ -15,7 +15,6 @@ namespace {
 using devices::LifecycleState;
 using devices::ReadStatus;
 
-constexpr double kRadiansPerTick = 2.0 * std::numbers::pi / kTicksPerTurn;
 constexpr std::string_view kGripperName = "gripper";
 
 }  // namespace
@@ -28,11 +27,20 @@ So101Leader::So101Leader(So101LeaderConfig config) : config_(std::move(config)),
                   config_.max_retries, " is outside [0, 10]");
   TB_THROW_UNLESS(config_.read_rate_hz >= 0.0 && std::isfinite(config_.read_rate_hz), "So101Leader(): read rate ",
                   config_.read_rate_hz, " Hz is not a finite non-negative number");
+  const bool lerobot = config_.angle_convention == AngleConvention::kLeRobot;
+  TB_THROW_UNLESS(!lerobot || config_.calibration, "So101Leader(): '", config_.port,
+                  "': the lerobot angle convention needs a LeRobot calibration (JSON); LeRobot reads no arm without "
+                  "one");
+  TB_THROW_UNLESS(!lerobot || config_.calibration->format == CalibrationFormat::kLeRobotJson, "So101Leader(): '",
+                  config_.calibration->source, "' is Isaac Teleop's plain-text calibration, whose home_ticks and "
+                  "signs have no LeRobot meaning: the lerobot angle convention needs a LeRobot calibration (JSON)");
   for (std::size_t i = 0; i < kNumJoints; ++i) {
     Joint& joint = joints_[i];
     joint.name = std::string(kSo101JointNames[i]);
     joint.id = config_.servo_ids[i];
     joint.normalize = config_.normalize_gripper && joint.name == kGripperName;
+    joint.motor.range_min = 0;
+    joint.motor.range_max = kMaxPositionTicks;
     if (config_.calibration) {
       const MotorCalibration* motor = config_.calibration->Find(joint.name);
       if (motor == nullptr) {
@@ -41,15 +49,13 @@ So101Leader::So101Leader(So101LeaderConfig config) : config_(std::move(config)),
         TB_THROW("So101Leader(): the calibration has no joint '", joint.name, "'; it has ", FormatNameList(names));
       }
       joint.id = static_cast<std::uint8_t>(motor->id);
-      joint.sign = motor->drive_mode != 0 ? -1 : 1;
-      joint.min_ticks = motor->range_min;
-      joint.max_ticks = motor->range_max;
-      joint.home_ticks = (motor->range_min + motor->range_max) / 2;
+      joint.motor = *motor;
+      joint.conversion = JointConversion(*motor, joint.name == kGripperName, config_.angle_convention);
       joint.file_homing_offset = motor->homing_offset;
     }
     TB_THROW_UNLESS(joint.id <= kMaxServoId, "So101Leader(): joint '", joint.name, "' has servo id ", int{joint.id},
                     ", above ", int{kMaxServoId});
-    positions_[i] = ToJointValue(joint, joint.home_ticks);
+    positions_[i] = 0.0;  // the zero pose until the servo is read, as upstream's plugin starts
   }
 }
 
@@ -61,13 +67,9 @@ double So101Leader::bus_limit_hz() const {
 }
 
 double So101Leader::ToJointValue(const Joint& joint, int ticks) const {
-  const int clamped = std::clamp(ticks, joint.min_ticks, joint.max_ticks);
-  if (joint.normalize) {
-    const double fraction =
-        static_cast<double>(clamped - joint.min_ticks) / static_cast<double>(joint.max_ticks - joint.min_ticks);
-    return joint.sign < 0 ? 1.0 - fraction : fraction;
-  }
-  return joint.sign * (clamped - joint.home_ticks) * kRadiansPerTick;
+  const int file_ticks = ticks + joint.tick_shift;
+  if (joint.normalize) return LeRobotNormalize(file_ticks, joint.motor, LeRobotNormMode::kRange0To100) / 100.0;
+  return joint.conversion.ToRadians(file_ticks);
 }
 
 void So101Leader::OnOpen() {
@@ -93,20 +95,16 @@ void So101Leader::OnOpen() {
     TB_THROW("So101Leader::Open(): no servo answered on '", config_.port, "' (ids ", FormatNameList(ids), " at ",
              config_.baud_rate, " baud); is the arm powered and the baud rate right?");
   }
-  // Shift home and range by (file offset - live offset): LeRobot's ranges are in the frame of the offset that the
-  // file recorded.
-  if (config_.calibration) {
+  // LeRobot's ranges are in the frame of the offset that the file recorded: a reading (Actual - live offset) is
+  // moved into it by (live offset - file offset). Isaac Teleop's compensate_homing shifts home and range by the
+  // opposite, which is the same. A plain-text file records no offset. A servo that does not answer keeps the shift
+  // it had (none at the first Open), as upstream assumes the offsets match.
+  if (config_.calibration && config_.calibration->format == CalibrationFormat::kLeRobotJson) {
     for (Joint& joint : joints_) {
       std::uint8_t raw[2] = {0, 0};
       std::uint8_t error_bits = 0;
       if (bus_.Read(joint.id, reg::kHomingOffset, raw, error_bits) != ReplyOutcome::kOk) continue;
-      const int live = DecodeSignMagnitude(LoadU16(raw), kHomingOffsetSignBit);
-      const int delta = joint.file_homing_offset - live;
-      if (delta == 0) continue;
-      joint.home_ticks += delta;
-      joint.min_ticks += delta;
-      joint.max_ticks += delta;
-      joint.file_homing_offset = live;
+      joint.tick_shift = DecodeSignMagnitude(LoadU16(raw), kHomingOffsetSignBit) - joint.file_homing_offset;
     }
   }
   disconnected_ = false;

@@ -7,18 +7,23 @@
 // (IsaacTeleop publishes it as valid; we do not). If the port goes away, Read returns kDisconnected and later
 // Reads try to reopen it every `reconnect_interval_ms`.
 //
-// Ticks -> joint value, per joint with its calibration (LeRobot JSON):
-//   home = (range_min + range_max) / 2 (integer division, as IsaacTeleop), sign = drive_mode ? -1 : +1,
-//   position = sign * (clamp(ticks, range_min, range_max) - home) * 2pi / 4096           [rad]
-//   gripper with normalize_gripper: (clamp(ticks) - range_min) / (range_max - range_min), 1 - that if inverted  [0, 1]
-// When the servo's live Homing_Offset differs from the file's, home and range shift by the difference (at Open),
-// so that a file stays valid for a servo whose offset was rewritten.
+// Ticks -> joint value, per joint with its calibration (LeRobot JSON or Isaac Teleop's plain text), in radians on
+// every joint, by the config's angle convention (angle_convention.h):
+//   isaac (default): sign * (clamp(ticks, range_min, range_max) - home) * 2pi / 4096, home = the file's home_ticks
+//     or (range_min + range_max) / 2 by integer division, sign = drive_mode ? -1 : +1            [rad]
+//   lerobot: LeRobot's own values for the ticks (DEGREES on the body joints, RANGE_0_100 on the gripper) in radians
+//   gripper with normalize_gripper (either convention): LeRobot's RANGE_0_100 / 100, i.e. (clamp(ticks) - range_min) /
+//     (range_max - range_min), 1 - that if inverted                                             [0, 1]
+// With a LeRobot JSON calibration, when a servo's live Homing_Offset differs from the file's, its ticks are moved
+// into the file's frame by the difference (at Open; Isaac Teleop's compensate_homing), so that a file stays valid
+// for a servo whose offset was rewritten.
 
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 
+#include "devices/feetech/angle_convention.h"
 #include "devices/feetech/bus.h"
 #include "devices/feetech/calibration.h"
 #include "devices/feetech/serial_port.h"
@@ -32,6 +37,8 @@ struct So101LeaderConfig {
   std::array<std::uint8_t, 6> servo_ids = {1, 2, 3, 4, 5, 6};  ///< in joint order (kSo101JointNames)
   /// Per-joint calibration by joint name; nullopt: ids from servo_ids, home 2048, range 0..4095, sign +1.
   std::optional<Calibration> calibration;
+  /// How ticks become radians. kLeRobot needs a LeRobot JSON calibration.
+  AngleConvention angle_convention = AngleConvention::kIsaac;
   bool normalize_gripper = false;  ///< gripper in [0, 1] over its range instead of radians
   /// Bus reads per second; 0: every Read reads the bus. Above the wire-time limit Open throws.
   double read_rate_hz = 0.0;
@@ -84,11 +91,10 @@ class So101Leader final : public devices::LeaderDevice {
   struct Joint {
     std::string name;
     std::uint8_t id = 0;
-    int sign = 1;
-    int home_ticks = 2048;
-    int min_ticks = 0;
-    int max_ticks = 4095;
+    JointConversion conversion;
+    MotorCalibration motor;  ///< the calibration's range and drive_mode (normalize_gripper)
     int file_homing_offset = 0;
+    int tick_shift = 0;  ///< live Homing_Offset - the file's: added to a reading to move it into the file's frame
     bool normalize = false;
   };
   static constexpr std::size_t kNumJoints = 6;

@@ -5,6 +5,8 @@ tb_add_test(feetech_tests
     feetech_protocol_test.cc
     serial_so101_test.cc
     calibrate_test.cc
+    calibration_files_test.cc
+    angle_convention_test.cc
     leader_lifecycle_test.cc
   LIBS tb::feetech tb::replay
   LABELS devices)
