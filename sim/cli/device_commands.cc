@@ -76,9 +76,16 @@ void RunCalibrate(const CalibrateOptions& options) {
     }
     return EnterPressed();
   };
-  const feetech::Calibration calibration = feetech::RunCalibrationFlow(bus, feetech::CalibrationFlowConfig{}, user,
-                                                                       std::cerr);
-  out.Write(feetech::CalibrationToJson(calibration));
+  feetech::Calibration calibration = feetech::RunCalibrationFlow(bus, feetech::CalibrationFlowConfig{}, user,
+                                                                 std::cerr);
+  if (feetech::IsJsonCalibrationPath(options.out)) {
+    out.Write(feetech::CalibrationToJson(calibration));
+  } else {
+    // Isaac Teleop's plain text, as its own calibrate writes it for a path not ending in .json: home_ticks is the
+    // held middle pose (which reads 2047 once the flow has written the homing offsets), the ranges the swept ones.
+    for (feetech::MotorCalibration& motor : calibration.motors) motor.home_ticks = feetech::kHomedMiddleTicks;
+    out.Write(feetech::CalibrationToText(calibration));
+  }
   out.Commit();
   std::cerr << "calibrate: wrote " << options.out << std::endl;
 }
@@ -150,7 +157,10 @@ void AddDeviceCommands(CLI::App& app) {
   CLI::App* calibrate = app.add_subcommand(
       "calibrate", "Calibrate an SO-101 leader (LeRobot flow: middle pose -> homing offsets, sweep -> ranges)");
   calibrate->add_option("--port", calibrate_options->port, "Serial port of the arm")->required();
-  calibrate->add_option("--out", calibrate_options->out, "Calibration JSON to write (LeRobot format)")->required();
+  calibrate
+      ->add_option("--out", calibrate_options->out,
+                   "Calibration file to write: LeRobot JSON (.json) or Isaac Teleop's plain text (any other name)")
+      ->required();
   calibrate->add_option("--baud", calibrate_options->baud_rate, "Baud rate")
       ->capture_default_str()
       ->check(InRange(kMinBaud, kMaxBaud));

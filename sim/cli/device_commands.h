@@ -13,7 +13,7 @@ namespace tb::cli {
 
 struct CalibrateOptions {
   std::string port;
-  std::string out;            ///< calibration JSON, written atomically
+  std::string out;            ///< calibration file (JSON if it ends in .json, else plain text), written atomically
   int baud_rate = 1'000'000;
   bool yes = false;           ///< skip the "press Enter" prompts (scripted runs)
   double sweep_seconds = 0;   ///< > 0: sweep for this long instead of until Enter

@@ -45,7 +45,9 @@ constexpr double kMaxGripperScale = 1e6;
 
 std::unique_ptr<devices::LeaderDevice> MakeDevice(const StreamSpec& spec, const RecordOptions& options) {
   StreamOptions stream;
-  stream.calibration = options.calibration;
+  ParseFlagValue("record", [&] {
+    SetLeaderCalibration(stream, options.calibration, options.calibration_id, options.angle_convention);
+  });
   stream.strict = options.strict;
   return MakeLeaderDevice(spec, stream);
 }
@@ -112,7 +114,8 @@ void WarnIfCompressed(std::string_view caller, mcap::Compression compression) {
 // `record --device xr:figure8`: the synthetic controller's samples at --rate for --duration, on its own clock
 // (it is synthetic: nothing to wait for), in Isaac Teleop's controller record layout (right controller).
 void RecordXrFigureEight(const RecordOptions& options) {
-  TB_USAGE_UNLESS(options.calibration.empty(), "record: --calibration is for a leader arm, not xr:figure8");
+  TB_USAGE_UNLESS(options.calibration.empty() && options.calibration_id.empty() && options.angle_convention == "isaac",
+                  "record: --calibration, --id and --angle-convention are for a leader arm, not xr:figure8");
   loop::FigureEightController controller;
   mcap::XrRecorderOptions recorder_options;
   recorder_options.head = recorder_options.hands = recorder_options.pedals = false;  // only controllers: no empty channels
@@ -368,7 +371,8 @@ void AddRecordingCommands(CLI::App& app) {
                    "step a simulated clock instead of waiting (records as fast as possible)");
   record->add_option("--source", record_options->source, "topic prefix: <source>/joint_state[_tracked]")
       ->capture_default_str();
-  record->add_option("--calibration", record_options->calibration, "so101: LeRobot calibration JSON");
+  AddLeaderCalibrationOptions(record, record_options->calibration, record_options->calibration_id,
+                              record_options->angle_convention);
   AddCompressionOption(record, record_options->compression);
   record->add_flag("--strict", record_options->strict, "mcap:FILE: refuse a recording that was cut short");
   record->callback([record_options] { RunRecord(*record_options); });

@@ -22,7 +22,9 @@ struct RecordOptions {
   double rate_hz = 90.0;             ///< loop rate: Reads per second
   bool sim_clock = false;            ///< advance a simulated clock instead of sleeping (as fast as possible)
   std::string source = "leader";     ///< topic prefix
-  std::string calibration;           ///< so101: LeRobot calibration JSON (optional)
+  std::string calibration;           ///< so101, emulated: calibration file, LeRobot JSON or plain text (optional)
+  std::string calibration_id;        ///< so101, emulated: LeRobot calibration id (optional; not with calibration)
+  std::string angle_convention = "isaac";  ///< so101, emulated: isaac | lerobot
   mcap::Compression compression = mcap::Compression::kNone;
   bool strict = false;               ///< mcap:FILE cut short: an error, not a warning
 };

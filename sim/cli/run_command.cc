@@ -87,6 +87,9 @@ std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, con
                   "': a live device needs --realtime (without it, run steps in sim time, faster than real time); or "
                   "record it first (teleopbench record --device ", options.stream, " --out REC.mcap) and run that");
   StreamOptions stream;
+  ParseFlagValue("teleopbench run", [&] {
+    SetLeaderCalibration(stream, options.calibration, options.calibration_id, options.angle_convention);
+  });
   stream.bus_faults.drop_probability = options.bus_drop;
   stream.bus_faults.corrupt_probability = options.bus_corrupt;
   stream.bus_faults.seed = static_cast<std::uint32_t>(options.loop.device_faults.seed);
@@ -273,6 +276,7 @@ void AddRunCommand(CLI::App& app) {
   command->add_option("--bus-corrupt", options->bus_corrupt,
                       "--stream emulated: probability a servo reply has a bad checksum (seeded by --seed)")
       ->check(InRange(0, 1));
+  AddLeaderCalibrationOptions(command, options->calibration, options->calibration_id, options->angle_convention);
   command->add_flag("--stdin-params", options->stdin_parameters,
                     "With --realtime: apply 'set NODE.PARAM VALUE' lines from stdin at the next frame");
   command->add_option("--watch-params", options->watched_parameter_files,
@@ -357,7 +361,7 @@ void RunClosedLoop(RunOptions options) {
   const StreamSpec stream_spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
   CheckOutputIsNotAnInput("teleopbench run", {"--out", options.out},
                           {{"--scene", options.scene}, {"--pipeline", options.pipeline},
-                           {"--stream", stream_spec.path}},
+                           {"--stream", stream_spec.path}, {"--calibration", options.calibration}},
                           /*output_is_folder=*/true);
   // Before the run, not after it; a usage error: the flag names a folder the run may not replace.
   ParseFlagValue("teleopbench run", [&] { loop::CheckRunOutputFolder(options.out, "--out"); });
@@ -381,6 +385,8 @@ void RunClosedLoop(RunOptions options) {
   TB_USAGE_UNLESS(stream_spec.kind == StreamKind::kEmulated || (options.bus_drop == 0 && options.bus_corrupt == 0),
                   "teleopbench run: --bus-drop and --bus-corrupt act on the emulated bus: use --stream emulated");
   if (stream_spec.kind == StreamKind::kXr) {
+    TB_USAGE_UNLESS(options.calibration.empty() && options.calibration_id.empty() && options.angle_convention == "isaac",
+                    "teleopbench run: --calibration, --id and --angle-convention are for a leader arm, not an XR stream");
     xr = MakeXrStream(stream_spec, options.strict);
     loop_holder = std::make_unique<loop::ClosedLoop>(options.loop, *xr, graph, model);
   } else {

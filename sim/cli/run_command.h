@@ -60,6 +60,9 @@ struct RunOptions {
   std::vector<std::string> device_scales;  ///< "joint=gain"
   double bus_drop = 0.0;     ///< --stream emulated: probability a servo reply is lost
   double bus_corrupt = 0.0;  ///< --stream emulated: probability a reply's checksum is bad
+  std::string calibration;     ///< --stream so101/emulated: calibration file, LeRobot JSON or plain text
+  std::string calibration_id;  ///< --stream so101/emulated: LeRobot calibration id (not with calibration)
+  std::string angle_convention = "isaac";  ///< --stream so101/emulated: isaac | lerobot
   std::vector<std::string> actuator_scales;
   std::vector<double> x_fl;                 ///< task mode: leader base in follower base, [x y z qx qy qz qw]
   /// The settle window, s; unset: 0 with --initial-pose leader, kSettleWindowAwayFromLeaderS otherwise.

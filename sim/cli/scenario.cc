@@ -94,6 +94,7 @@ Scenario LoadScenario(std::string_view path_or_name, const CLI::App& run_command
         if (flag.key == "scene") value = ResolveDataPath(value, DataKind::kScene, folder);
         if (flag.key == "pipeline") value = ResolveDataPath(value, DataKind::kPipeline, folder);
         if (flag.key == "stream") value = ResolveStreamPath(value, where, folder);
+        if (flag.key == "calibration") value = ResolveDataPath(value, DataKind::kScenario, folder);
       }
       scenario.flags.push_back(std::move(flag));
     }

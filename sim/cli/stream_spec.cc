@@ -1,6 +1,9 @@
 #include "sim/cli/stream_spec.h"
 
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <optional>
 
 #include "devices/feetech/calibration.h"
 #include "devices/feetech/emulated_leader.h"
@@ -21,7 +24,48 @@ bool EndsWith(std::string_view text, std::string_view suffix) {
   return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
 }
 
+// The leader's calibration from --calibration or --id (nullopt: none), its skipped lines warned about on stderr.
+std::optional<feetech::Calibration> LoadLeaderCalibration(const StreamOptions& options) {
+  if (options.calibration.empty() && options.calibration_id.empty()) return std::nullopt;
+  // A missing file is an error like a missing --calibration file (exit 1); a malformed id was refused as a usage
+  // error by SetLeaderCalibration.
+  const std::string path =
+      options.calibration.empty() ? feetech::FindLeRobotCalibration(options.calibration_id) : options.calibration;
+  feetech::Calibration calibration = feetech::LoadCalibrationFile(path);
+  for (const std::string& warning : calibration.warnings) {
+    std::fprintf(stderr, "teleopbench: warning: %s\n", warning.c_str());
+  }
+  return calibration;
+}
+
 }  // namespace
+
+void AddLeaderCalibrationOptions(CLI::App* command, std::string& calibration, std::string& calibration_id,
+                                 std::string& angle_convention) {
+  command->add_option("--calibration", calibration,
+                      "so101, emulated: calibration file, LeRobot JSON (.json) or Isaac Teleop's plain text (other "
+                      "names: 'name servo_id sign home_ticks [range_min range_max]' lines)");
+  command->add_option("--id", calibration_id,
+                      "so101, emulated: LeRobot calibration id: $HF_LEROBOT_CALIBRATION/teleoperators/so_leader/ID.json "
+                      "(or so101_leader/; default root ~/.cache/huggingface/lerobot/calibration)");
+  command
+      ->add_option("--angle-convention", angle_convention,
+                   "so101, emulated: ticks -> radians as Isaac Teleop (isaac: clamped, 2pi/4096, drive_mode sign) or "
+                   "LeRobot (lerobot: its DEGREES and gripper RANGE_0_100, in radians)")
+      ->check(CLI::IsMember({"isaac", "lerobot"}))
+      ->capture_default_str();
+}
+
+void SetLeaderCalibration(StreamOptions& options, const std::string& calibration, const std::string& calibration_id,
+                          const std::string& angle_convention) {
+  TB_USAGE_UNLESS(calibration.empty() || calibration_id.empty(), "--id '", calibration_id, "' and --calibration '",
+                  calibration, "' exclude each other: --id names the file in LeRobot's calibration folder");
+  if (!calibration_id.empty()) ParseFlagValue("--id", [&] { feetech::LeRobotCalibrationCandidates(calibration_id); });
+  options.calibration = calibration;
+  options.calibration_id = calibration_id;
+  options.angle_convention =
+      ParseFlagValue("--angle-convention", [&] { return feetech::ParseAngleConvention(angle_convention); });
+}
 
 void WarnIfRecovered(const devices::JointTrace& trace) {
   if (trace.recovery_note.empty()) return;
@@ -84,6 +128,17 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag) {
 }
 
 std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, const StreamOptions& options) {
+  TB_USAGE_UNLESS(spec.kind == StreamKind::kSo101 || spec.kind == StreamKind::kEmulated ||
+                      (options.calibration.empty() && options.calibration_id.empty() &&
+                       options.angle_convention == feetech::AngleConvention::kIsaac),
+                  "--calibration, --id and --angle-convention are for a leader arm (so101:PORT or emulated[:FILE.csv]), "
+                  "not this stream: its joint values are already recorded");
+  TB_USAGE_UNLESS(options.angle_convention == feetech::AngleConvention::kIsaac ||
+                      !options.calibration_id.empty() || feetech::IsJsonCalibrationPath(options.calibration),
+                  "--angle-convention lerobot needs a LeRobot calibration (--calibration FILE.json or --id ID)",
+                  options.calibration.empty() ? ": LeRobot reads no arm without one"
+                                              : ", not Isaac Teleop's plain text, whose home_ticks and signs it has no "
+                                                "meaning for");
   switch (spec.kind) {
     case StreamKind::kSynthetic: {
       devices::ProfileLeaderConfig config = options.profile;
@@ -104,7 +159,8 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
     case StreamKind::kSo101: {
       feetech::So101LeaderConfig config;
       config.port = spec.path;
-      if (!options.calibration.empty()) config.calibration = feetech::LoadCalibrationFile(options.calibration);
+      config.calibration = LoadLeaderCalibration(options);
+      config.angle_convention = options.angle_convention;
       return std::make_unique<feetech::So101Leader>(config);
     }
     case StreamKind::kEmulated: {
@@ -113,7 +169,10 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
       config.bus.faults = options.bus_faults;
       // The servos replay the recording as read from its file: the gripper in LeRobot percent, as on the wire.
       if (!spec.path.empty()) config.bus.trace = devices::LoadCsvTrace(spec.path);
-      if (!options.calibration.empty()) config.leader.calibration = feetech::LoadCalibrationFile(options.calibration);
+      // The emulated servos invert the driver's calibration and convention (EmulatedSo101Leader), so the recording
+      // comes back out of the driver within a tick under either.
+      config.leader.calibration = LoadLeaderCalibration(options);
+      config.leader.angle_convention = options.angle_convention;
       return std::make_unique<feetech::EmulatedSo101Leader>(config);
     }
     case StreamKind::kXr:

@@ -29,9 +29,14 @@
 
 #include "devices/leader_device.h"
 #include "devices/profile_leader.h"
+#include "devices/feetech/angle_convention.h"
 #include "devices/feetech/emulated_bus.h"
 #include "devices/replay/joint_trace.h"
 #include "sim/loop/xr_stream.h"
+
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace tb::cli {
 
@@ -60,11 +65,25 @@ StreamSpec ParseStreamSpec(std::string_view text, std::string_view flag);
 /// How to make the device a spec names.
 struct StreamOptions {
   double gripper_scale = 1.0;          ///< csv: multiplies the gripper column on import
-  std::string calibration;             ///< so101, emulated: a LeRobot calibration JSON, or empty
+  /// so101, emulated: a calibration file (LeRobot JSON if it ends in .json, else Isaac Teleop's plain text), or empty
+  std::string calibration;
+  std::string calibration_id;          ///< so101, emulated: a LeRobot calibration id, found in LeRobot's folder
+  feetech::AngleConvention angle_convention = feetech::AngleConvention::kIsaac;  ///< so101, emulated
   devices::ProfileLeaderConfig profile;  ///< synthetic: the rate, duration and centre (the profile is the spec's)
   bool strict = false;                 ///< mcap: a file cut short is an error (otherwise: a warning on stderr)
   feetech::EmulatedFaults bus_faults;  ///< emulated: the bus's seeded reply faults
 };
+
+/// A leader command's calibration flags, into the strings its options hold:
+///   --calibration FILE         LeRobot JSON (.json) or Isaac Teleop's plain text (any other name)
+///   --id ID                    LeRobot's calibration id: <root>/teleoperators/so_leader/ID.json (or so101_leader/)
+///   --angle-convention NAME    isaac (default) or lerobot; another name is a usage error listing both
+void AddLeaderCalibrationOptions(CLI::App* command, std::string& calibration, std::string& calibration_id,
+                                 std::string& angle_convention);
+
+/// The StreamOptions fields of those flags. @throws UsageError for --id with --calibration.
+void SetLeaderCalibration(StreamOptions& options, const std::string& calibration, const std::string& calibration_id,
+                          const std::string& angle_convention);
 
 /// Prints one warning line on stderr if `trace` was recovered from a file cut short.
 void WarnIfRecovered(const devices::JointTrace& trace);

@@ -16,6 +16,11 @@ add_test(NAME device_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/device_cli_test.sh $<TARGET_FILE:teleopbench>)
 set_tests_properties(device_cli PROPERTIES LABELS "devices;cli" TIMEOUT 60)
 
+# The leader calibration flags end to end: --angle-convention, --id in LeRobot's folder, plain-text .calib files.
+add_test(NAME calibration_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/calibration_cli_test.sh $<TARGET_FILE:teleopbench>)
+set_tests_properties(calibration_cli PROPERTIES LABELS "devices;cli" TIMEOUT 120)
+
 # The device layer's own parts: the synthetic leader.
 tb_add_test(device_tests
   SOURCES profile_leader_test.cc
