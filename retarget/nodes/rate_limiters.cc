@@ -9,7 +9,7 @@
 
 #include "retarget/core/error.h"
 #include "retarget/graph/parameter_state.h"
-#include "retarget/nodes/rotations.h"  // kMinQuaternionNorm, ReadQuaternion
+#include "retarget/nodes/rotations.h"  // kMinQuaternionNorm, ReadQuaternion, WritePose
 
 namespace tb::retarget {
 namespace {
@@ -21,7 +21,7 @@ constexpr double kMinAngle = 1e-9;
 constexpr double kSmallestPositive = std::numeric_limits<double>::denorm_min();
 
 constexpr std::size_t kPoseSlot = 0;
-constexpr std::int64_t kPoseLength = 7;  // [x, y, z, qx, qy, qz, qw]
+constexpr auto kPoseLength = static_cast<std::int64_t>(kPoseElements);  // [x, y, z, qx, qy, qz, qw]
 
 // The shortest text that reads back as the same double, so a message never shows "0.1 must be >= 0.1".
 std::string FormatNumber(double value) {
@@ -214,14 +214,7 @@ bool EePoseRateLimiter::IsAnomalous(const Eigen::Vector3d& position,
 
 void EePoseRateLimiter::EmitLast(GroupBuffer& output) const {
   if (!latch_.latched()) return;  // nothing emitted yet: the output stays absent
-  const std::span<float> pose = output.mutable_array<float>(kPoseSlot);
-  pose[0] = static_cast<float>(last_position_.x());
-  pose[1] = static_cast<float>(last_position_.y());
-  pose[2] = static_cast<float>(last_position_.z());
-  pose[3] = static_cast<float>(last_orientation_.x());
-  pose[4] = static_cast<float>(last_orientation_.y());
-  pose[5] = static_cast<float>(last_orientation_.z());
-  pose[6] = static_cast<float>(last_orientation_.w());
+  WritePose(last_position_, last_orientation_, output.mutable_array<float>(kPoseSlot));
 }
 
 void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) {

@@ -136,6 +136,11 @@ void WriteTransform(const Eigen::Matrix4d& transform, std::span<float> row_major
   Eigen::Map<RowMajorTransform<float>>(row_major.data()) = transform.cast<float>();
 }
 
+void WritePose(const Eigen::Vector3d& position, const Eigen::Quaterniond& rotation, std::span<float> pose) {
+  for (std::size_t i = 0; i < 3; ++i) pose[i] = static_cast<float>(position[static_cast<Eigen::Index>(i)]);
+  WriteQuaternion(rotation, pose.subspan(3, 4));
+}
+
 Eigen::Vector3d ReadVector3(std::span<const float> xyz) {
   return {static_cast<double>(xyz[0]), static_cast<double>(xyz[1]), static_cast<double>(xyz[2])};
 }

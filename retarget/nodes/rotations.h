@@ -7,8 +7,11 @@
 // layout is [x, y, z, w] (ReadQuaternion / WriteQuaternion). Nothing here canonicalises a sign: where upstream's
 // value has w < 0, so does ours.
 
+#include <cstddef>
 #include <optional>
 #include <span>
+#include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -56,6 +59,14 @@ Eigen::Matrix4d ReadTransform(std::span<const float> row_major);
 Eigen::Matrix4d ReadTransform(std::span<const double> row_major);
 /// Writes `transform` as 16 float32 elements in ReadTransform's row-major order. @throws tb::Error as ReadTransform.
 void WriteTransform(const Eigen::Matrix4d& transform, std::span<float> row_major);
+
+/// An end-effector pose is 7 float32 [x, y, z, qx, qy, qz, qw] (upstream's ee_pose layout, scalar last): what
+/// Se3AbsRetargeter, SO101ClutchRetargeter and EePoseRateLimiter emit. These are its element labels, in order.
+inline constexpr std::size_t kPoseElements = 7;
+inline const std::vector<std::string> kPoseLabels = {"pos_x",  "pos_y",  "pos_z", "quat_x",
+                                                     "quat_y", "quat_z", "quat_w"};
+/// Writes `position` and `rotation` as float32 [x, y, z, qx, qy, qz, qw] into the first kPoseElements of `pose`.
+void WritePose(const Eigen::Vector3d& position, const Eigen::Quaterniond& rotation, std::span<float> pose);
 
 /// The first three elements as a vector (float32 to double).
 Eigen::Vector3d ReadVector3(std::span<const float> xyz);

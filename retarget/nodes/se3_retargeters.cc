@@ -18,7 +18,6 @@ GroupType InputGroup(Se3InputKind kind) {
   return kind == Se3InputKind::kHand ? HandInput() : ControllerInput();
 }
 
-const std::vector<std::string> kPoseLabels = {"pos_x", "pos_y", "pos_z", "quat_x", "quat_y", "quat_z", "quat_w"};
 const std::vector<std::string> kDeltaLabels = {"dx", "dy", "dz", "rot_x", "rot_y", "rot_z"};
 
 // Joint `joint`'s position and rotation from a HandInput group; rotation nullopt when its quaternion is unusable.
@@ -149,8 +148,7 @@ void Se3AbsRetargeter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, c
     if (config_.zero_out_xy_rotation) {
       final_rotation = ElementaryZ(IntrinsicZyxYaw(final_rotation)) * ElementaryX(std::numbers::pi);
     }
-    for (int i = 0; i < 3; ++i) last_pose_[static_cast<std::size_t>(i)] = static_cast<float>(position[i]);
-    WriteQuaternion(final_rotation, std::span<float>(last_pose_).subspan(3, 4));
+    WritePose(position, final_rotation, last_pose_);
   }
   for (std::size_t i = 0; i < last_pose_.size(); ++i) out[i] = last_pose_[i];
 }

@@ -12,8 +12,6 @@ namespace {
 // Upstream's tolerance for a home transform: float32 or 5-decimal matrices pass, transposed or scaled ones do not.
 constexpr double kHomeTolerance = 1e-4;
 
-const std::vector<std::string> kPoseLabels = {"pos_x", "pos_y", "pos_z", "quat_x", "quat_y", "quat_z", "quat_w"};
-
 GroupType EngagePermittedGroup() { return GroupType("engage_permitted", {SlotType::Bool("permitted")}); }
 
 }  // namespace
@@ -70,8 +68,7 @@ void SO101ClutchRetargeter::Seed(const Eigen::Matrix4d& home_base_T_ee) {
   last_rotation_ = QuaternionFromMatrix(home_base_T_ee.topLeftCorner<3, 3>());
   home_position_ = last_position_;
   home_rotation_ = last_rotation_;
-  for (int i = 0; i < 3; ++i) last_pose_[static_cast<std::size_t>(i)] = static_cast<float>(last_position_[i]);
-  WriteQuaternion(last_rotation_, std::span<float>(last_pose_).subspan(3, 4));
+  WritePose(last_position_, last_rotation_, last_pose_);
   engaged_ = false;  // re-armed: the next engaged frame latches from this pose
 }
 
@@ -116,8 +113,7 @@ void SO101ClutchRetargeter::Compute(const NodeInputs& inputs, NodeOutputs& outpu
     if (engaged_) {
       last_position_ = home_position_ + config_.position_scale * (position - origin_position_);
       last_rotation_ = ((rotation * origin_rotation_.conjugate()).normalized() * home_rotation_).normalized();
-      for (int i = 0; i < 3; ++i) last_pose_[static_cast<std::size_t>(i)] = static_cast<float>(last_position_[i]);
-      WriteQuaternion(last_rotation_, std::span<float>(last_pose_).subspan(3, 4));
+      WritePose(last_position_, last_rotation_, last_pose_);
     }
   }
   for (std::size_t i = 0; i < last_pose_.size(); ++i) out[i] = last_pose_[i];
