@@ -132,7 +132,7 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
                       (options.calibration.empty() && options.calibration_id.empty() &&
                        options.angle_convention == feetech::AngleConvention::kIsaac),
                   "--calibration, --id and --angle-convention are for a leader arm (so101:PORT or emulated[:FILE.csv]), "
-                  "not this stream: its joint values are already recorded");
+                  "not this stream: it gives joint values, not servo ticks");
   TB_USAGE_UNLESS(options.angle_convention == feetech::AngleConvention::kIsaac ||
                       !options.calibration_id.empty() || feetech::IsJsonCalibrationPath(options.calibration),
                   "--angle-convention lerobot needs a LeRobot calibration (--calibration FILE.json or --id ID)",
