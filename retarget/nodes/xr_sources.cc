@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include "retarget/core/error.h"
 #include "retarget/graph/standard_groups.h"
 #include "retarget/nodes/rotations.h"
 
@@ -25,13 +26,40 @@ void TransformPoses(const Eigen::Matrix3d& rotation, const Eigen::Quaterniond& r
   }
 }
 
-GroupType TrackedGroup(XrTransformKind kind) {
-  switch (kind) {
-    case XrTransformKind::kHands: return HandInput();
-    case XrTransformKind::kControllers: return ControllerInput();
-    case XrTransformKind::kHead: return HeadInput();
+}  // namespace
+
+// One row per transform kind: what it is called, which tracked ports it moves (each an input and the output of the
+// same name, of one group type) and which poses of that group it moves.
+struct XrTransformRow {
+  struct Poses {
+    std::size_t positions;     // a float32 (count x 3) slot
+    std::size_t orientations;  // a float32 (count x 4) slot, xyzw
+    std::size_t count;
+  };
+  XrTransformKind transform_kind;
+  std::string_view kind;
+  GroupType (*group)();
+  std::vector<std::string_view> ports;
+  std::vector<Poses> poses;
+};
+
+namespace {
+
+const XrTransformRow& TransformRow(XrTransformKind transform_kind) {
+  static const std::vector<XrTransformRow> rows = {
+      {XrTransformKind::kHands, XrTransform::kHandKind, &HandInput, {HandsSource::kLeft, HandsSource::kRight},
+       {{kHandJointPositions, kHandJointOrientations, kNumHandJoints}}},
+      {XrTransformKind::kControllers, XrTransform::kControllerKind, &ControllerInput,
+       {ControllersSource::kLeft, ControllersSource::kRight},
+       {{kControllerGripPosition, kControllerGripOrientation, 1},
+        {kControllerAimPosition, kControllerAimOrientation, 1}}},
+      {XrTransformKind::kHead, XrTransform::kHeadKind, &HeadInput, {HeadSource::kHead},
+       {{kHeadPosition, kHeadOrientation, 1}}},
+  };
+  for (const XrTransformRow& row : rows) {
+    if (row.transform_kind == transform_kind) return row;
   }
-  return HeadInput();
+  TB_THROW("XrTransform(): unknown transform kind ", static_cast<int>(transform_kind));
 }
 
 }  // namespace
@@ -88,53 +116,28 @@ NodeHandle ControllersSource::Transformed(NodeHandle source, OutputSelector worl
 }
 
 XrTransform::XrTransform(std::string name, XrTransformKind transform_kind)
-    : Node(std::move(name)), transform_kind_(transform_kind) {
-  std::vector<std::string_view> tracked;
-  switch (transform_kind) {
-    case XrTransformKind::kHands: tracked = {HandsSource::kLeft, HandsSource::kRight}; break;
-    case XrTransformKind::kControllers: tracked = {ControllersSource::kLeft, ControllersSource::kRight}; break;
-    case XrTransformKind::kHead: tracked = {HeadSource::kHead}; break;
-  }
-  num_tracked_ = tracked.size();
-  const GroupType type = TrackedGroup(transform_kind);
-  for (std::string_view port : tracked) AddInput(std::string(port), type, /*optional=*/true);
+    : Node(std::move(name)), row_(TransformRow(transform_kind)) {
+  const GroupType type = row_.group();
+  for (std::string_view port : row_.ports) AddInput(std::string(port), type, /*optional=*/true);
   AddInput(std::string(kTransformInput), TransformMatrix(), /*optional=*/false);
-  for (std::string_view port : tracked) AddOutput(std::string(port), type, /*optional=*/true);
+  for (std::string_view port : row_.ports) AddOutput(std::string(port), type, /*optional=*/true);
 }
 
-std::string_view XrTransform::kind() const {
-  switch (transform_kind_) {
-    case XrTransformKind::kHands: return kHandKind;
-    case XrTransformKind::kControllers: return kControllerKind;
-    case XrTransformKind::kHead: return kHeadKind;
-  }
-  return kHeadKind;
-}
+std::string_view XrTransform::kind() const { return row_.kind; }
 
 void XrTransform::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& /*context*/) {
-  const Eigen::Matrix4d transform = ReadTransform(inputs[num_tracked_].array<float>(0));
+  const std::size_t num_tracked = row_.ports.size();  // the inputs before "transform"
+  const Eigen::Matrix4d transform = ReadTransform(inputs[num_tracked].array<float>(0));
   const Eigen::Matrix3d rotation = transform.topLeftCorner<3, 3>();
   const Eigen::Vector3d translation = transform.topRightCorner<3, 1>();
   const Eigen::Quaterniond rotation_q = QuaternionFromMatrix(rotation);
-  for (std::size_t i = 0; i < num_tracked_; ++i) {
+  for (std::size_t i = 0; i < num_tracked; ++i) {
     GroupBuffer& out = outputs[i];
     out.CopyFrom(inputs[i]);
     if (!out.present()) continue;
-    switch (transform_kind_) {
-      case XrTransformKind::kHands:
-        TransformPoses(rotation, rotation_q, translation, out.mutable_array<float>(kHandJointPositions),
-                       out.mutable_array<float>(kHandJointOrientations), kNumHandJoints);
-        break;
-      case XrTransformKind::kControllers:
-        TransformPoses(rotation, rotation_q, translation, out.mutable_array<float>(kControllerGripPosition),
-                       out.mutable_array<float>(kControllerGripOrientation), 1);
-        TransformPoses(rotation, rotation_q, translation, out.mutable_array<float>(kControllerAimPosition),
-                       out.mutable_array<float>(kControllerAimOrientation), 1);
-        break;
-      case XrTransformKind::kHead:
-        TransformPoses(rotation, rotation_q, translation, out.mutable_array<float>(kHeadPosition),
-                       out.mutable_array<float>(kHeadOrientation), 1);
-        break;
+    for (const XrTransformRow::Poses& poses : row_.poses) {
+      TransformPoses(rotation, rotation_q, translation, out.mutable_array<float>(poses.positions),
+                     out.mutable_array<float>(poses.orientations), poses.count);
     }
   }
 }

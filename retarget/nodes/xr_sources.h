@@ -109,6 +109,8 @@ class FullBodySource final : public XrSource {
 
 /// What a transform node moves: the pose slots of its group (the rest is copied).
 enum class XrTransformKind { kHands, kControllers, kHead };
+/// A kind's ports, group type and pose slots: one row of xr_sources.cc's table per XrTransformKind.
+struct XrTransformRow;
 
 /// HandTransform, ControllerTransform or HeadTransform (see the file comment).
 class XrTransform final : public Node {
@@ -124,8 +126,7 @@ class XrTransform final : public Node {
   void Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) override;
 
  private:
-  XrTransformKind transform_kind_;
-  std::size_t num_tracked_;  // inputs before "transform"
+  const XrTransformRow& row_;  // what this kind is called and moves
 };
 
 }  // namespace tb::retarget
