@@ -143,12 +143,14 @@ Eigen::Quaterniond LimitOrientationStep(const Eigen::Quaterniond& previous, cons
 
 namespace internal {
 
-void RateLimiterLatch::ResetIfNewEpisode(const ComputeContext& context) {
-  if (!context.reset) return;
-  // A fresh episode: clamping against the stale pre-reset command would slew the arm across the workspace.
-  latched_ = false;
-  last_time_ns_.reset();
-  rejections_ = 0;
+bool RateLimiterLatch::BeginFrame(const ComputeContext& context, const GroupBuffer& input) {
+  if (context.reset) {
+    // A fresh episode: clamping against the stale pre-reset command would slew the arm across the workspace.
+    latched_ = false;
+    last_time_ns_.reset();
+    rejections_ = 0;
+  }
+  return input.present();  // absent: a dropped frame, the last command holds and the time baseline stays
 }
 
 void RateLimiterLatch::Latch(std::int64_t now_ns) {
@@ -218,21 +220,15 @@ void EePoseRateLimiter::EmitLast(GroupBuffer& output) const {
 }
 
 void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) {
-  latch_.ResetIfNewEpisode(context);
-  const GroupBuffer& input = inputs[0];
-  GroupBuffer& output = outputs[0];
-  if (!input.present()) {
-    EmitLast(output);
-    return;
-  }
+  if (latch_.BeginFrame(context, inputs[0])) Update(inputs[0], context.graph_time.real_time_ns);
+  EmitLast(outputs[0]);
+}
+
+void EePoseRateLimiter::Update(const GroupBuffer& input, std::int64_t now_ns) {
   const std::span<const float> pose = input.array<float>(kPoseSlot);
   const Eigen::Vector3d position(pose[0], pose[1], pose[2]);
-  if (!position.allFinite()) {
-    EmitLast(output);
-    return;
-  }
+  if (!position.allFinite()) return;  // as an absent frame
   const std::optional<Eigen::Quaterniond> orientation = ReadQuaternion(pose.subspan(3, 4));  // [qx, qy, qz, qw]
-  const std::int64_t now_ns = context.graph_time.real_time_ns;
 
   if (!latch_.latched()) {
     if (!orientation.has_value()) return;  // nothing sane to latch: stay absent
@@ -241,15 +237,11 @@ void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, 
     last_orientation_ = *orientation;
     last_input_position_ = position;
     last_input_orientation_ = *orientation;
-    EmitLast(output);
     return;
   }
 
   const double dt = latch_.Dt(now_ns, config_);
-  if (latch_.ShouldReject(IsAnomalous(position, orientation, dt), config_.max_consecutive_rejections)) {
-    EmitLast(output);
-    return;
-  }
+  if (latch_.ShouldReject(IsAnomalous(position, orientation, dt), config_.max_consecutive_rejections)) return;
 
   last_position_ = LimitPositionStep(last_position_, position, config_.max_linear_velocity * dt);
   if (orientation.has_value()) {
@@ -259,7 +251,6 @@ void EePoseRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, 
   }
   last_input_position_ = position;
   latch_.Accept(now_ns);
-  EmitLast(output);
 }
 
 // ---- JointRateLimiter ----
@@ -326,28 +317,21 @@ void JointRateLimiter::EmitLast(GroupBuffer& output) const {
 }
 
 void JointRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) {
-  latch_.ResetIfNewEpisode(context);
-  const GroupBuffer& input = inputs[0];
-  GroupBuffer& output = outputs[0];
-  if (!input.present()) {
-    EmitLast(output);
-    return;
-  }
+  if (latch_.BeginFrame(context, inputs[0])) Update(inputs[0], context.graph_time.real_time_ns);
+  EmitLast(outputs[0]);
+}
+
+void JointRateLimiter::Update(const GroupBuffer& input, std::int64_t now_ns) {
   const std::size_t n = scratch_.size();
   for (std::size_t i = 0; i < n; ++i) {
     scratch_[i] = input.float_at(i);
-    if (!std::isfinite(scratch_[i])) {
-      EmitLast(output);
-      return;
-    }
+    if (!std::isfinite(scratch_[i])) return;  // as an absent frame
   }
-  const std::int64_t now_ns = context.graph_time.real_time_ns;
 
   if (!latch_.latched()) {
     latch_.Latch(now_ns);
     std::copy(scratch_.begin(), scratch_.end(), last_targets_.begin());
     std::copy(scratch_.begin(), scratch_.end(), last_input_targets_.begin());
-    EmitLast(output);
     return;
   }
 
@@ -360,10 +344,7 @@ void JointRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, c
       anomalous = std::abs(scratch_[i] - last_input_targets_[i]) > max_input_step;
     }
   }
-  if (latch_.ShouldReject(anomalous, config_.max_consecutive_rejections)) {
-    EmitLast(output);
-    return;
-  }
+  if (latch_.ShouldReject(anomalous, config_.max_consecutive_rejections)) return;
 
   for (std::size_t i = 0; i < n; ++i) {
     const double max_step = limits_[i] * dt;
@@ -374,7 +355,6 @@ void JointRateLimiter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, c
     last_input_targets_[i] = scratch_[i];
   }
   latch_.Accept(now_ns);
-  EmitLast(output);
 }
 
 }  // namespace tb::retarget

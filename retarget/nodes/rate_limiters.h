@@ -86,8 +86,10 @@ class RateLimiterLatch {
   /// is meaningful only then.
   bool latched() const { return latched_; }
 
-  /// On context.reset, forgets the baseline, so the next valid frame latches as the first one.
-  void ResetIfNewEpisode(const ComputeContext& context);
+  /// The start of every frame of both limiters: on context.reset, forgets the baseline, so that the next valid frame
+  /// latches as the first one; then whether `input` is present. An absent input is a dropped frame: the owner
+  /// updates nothing and emits its last command.
+  bool BeginFrame(const ComputeContext& context, const GroupBuffer& input);
 
   /// The first valid frame, at now_ns, becomes the baseline.
   void Latch(std::int64_t now_ns);
@@ -136,6 +138,9 @@ class EePoseRateLimiter final : public Node {
  private:
   bool IsAnomalous(const Eigen::Vector3d& position, const std::optional<Eigen::Quaterniond>& orientation,
                    double dt) const;
+  /// A present input at now_ns: latches the first valid one, refuses an anomalous one, or steps toward it. Returning
+  /// without a change holds the last command.
+  void Update(const GroupBuffer& input, std::int64_t now_ns);
   void EmitLast(GroupBuffer& output) const;
 
   // Limits are written by the parameter sync functions, on the compute thread.
@@ -174,6 +179,8 @@ class JointRateLimiter final : public Node {
   void Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) override;
 
  private:
+  /// As EePoseRateLimiter::Update.
+  void Update(const GroupBuffer& input, std::int64_t now_ns);
   void EmitLast(GroupBuffer& output) const;
 
   std::vector<std::string> joint_names_;
