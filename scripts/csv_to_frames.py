@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Convert a leader-arm joint trace (CSV) into teleopbench's frames JSON-lines format, or synthesise one.
 
-CSV input: a header row `t_s,<joint>,<joint>,...` (time in seconds, one column per joint), then one row per sample.
-Lines starting with '#' are metadata and skipped. Sample times may be uneven; they are kept as recorded.
+CSV input: a header row `t_s,<joint>[rad],<joint>[rad],...` (time in seconds, one column per joint, each in radians,
+the gripper included; `[deg]` columns are converted and a column without a unit is taken as radians), then one row per
+sample. Lines starting with '#' are metadata and skipped. Sample times may be uneven; they are kept as recorded.
 
 Output: one JSON object per CSV row (per synthetic frame), e.g.
   {"t_ns": 0, "reset": true, "state": "running", "inputs": {"leader": {"deviceio_joint_state":
@@ -59,6 +60,21 @@ def parse_number(text, where):
     return value
 
 
+def joint_column(header, path):
+    """A joint column's name and the factor taking its values to radians: 'gripper[rad]', 'wrist_flex [deg]'."""
+    if "[" not in header:
+        return header, 1.0
+    name, _, unit = header.partition("[")
+    if not unit.endswith("]") or not name.strip():
+        raise ConversionError(f"{path}: header column {header!r}: expected NAME[UNIT], as in 'gripper[rad]'")
+    unit = unit[:-1].strip()
+    if unit == "rad":
+        return name.strip(), 1.0
+    if unit == "deg":
+        return name.strip(), math.pi / 180.0
+    raise ConversionError(f"{path}: header column {header!r}: unknown unit {unit!r}; expected rad or deg")
+
+
 def csv_frames(stream, path, args):
     """Yields frames from a CSV trace, checking it as it goes."""
     rows = csv.reader(line for line in stream if not line.lstrip().startswith("#"))
@@ -68,7 +84,11 @@ def csv_frames(stream, path, args):
     header = [h.strip() for h in header]
     if len(header) < 2 or header[0] != args.time_column:
         raise ConversionError(f"{path}: header must be '{args.time_column},<joint>,...', got {','.join(header)!r}")
-    names = header[1:]
+    names, factors = [], []
+    for column in header[1:]:
+        name, factor = joint_column(column, path)
+        names.append(name)
+        factors.append(factor * (args.gripper_scale if name == args.gripper_joint else 1.0))
     if len(set(names)) != len(names):
         raise ConversionError(f"{path}: duplicate joint column in {names}")
 
@@ -88,11 +108,9 @@ def csv_frames(stream, path, args):
             raise ConversionError(f"{where}: time {t_s} s is not after the previous row")
         last_t_ns = t_ns
         joints = []
-        for name, cell in zip(names, row[1:]):
+        for name, factor, cell in zip(names, factors, row[1:]):
             value = parse_number(cell, f"{where}, column {name}")
-            if name == args.gripper_joint:
-                value *= args.gripper_scale
-            joints.append((name, value))
+            joints.append((name, value * factor if factor != 1.0 else value))
         yield frame(t_ns, count == 0, joints, args)
         count += 1
     if count == 0:
@@ -101,7 +119,8 @@ def csv_frames(stream, path, args):
 
 def synthetic_frames(seconds, args):
     """IsaacTeleop's SO-101 synthetic leader (NVIDIA/IsaacTeleop@eb2cbd57:src/plugins/so101_leader/): frame counter f from 0 at 90 Hz,
-    arm joint i: 0.6 sin(2 pi f/90 + 0.5 i) rad; gripper 0.5 (1 + sin(2 pi f/90)), already in [0, 1]."""
+    arm joint i: 0.6 sin(2 pi f/90 + 0.5 i) rad; gripper 0.5 (1 + sin(2 pi f/90)) in [0, 1], published in the field
+    that carries radians on hardware, and so read as radians."""
     rate = args.synthetic_hz
     n = round(seconds * rate)
     if n <= 0:
@@ -125,9 +144,9 @@ def main(argv=None):
                         help="input of that leaf the frame goes to [deviceio_joint_state]")
     parser.add_argument("--device-id", default="so101_leader", help="device_id in each frame [so101_leader]")
     parser.add_argument("--gripper-joint", default="gripper", help="the column --gripper-scale applies to [gripper]")
-    parser.add_argument("--gripper-scale", type=float, default=0.01,
-                        help="multiplies the gripper column (CSV input only); the default 0.01 turns LeRobot "
-                             "percent (0 = closed, 100 = open) into a fraction of open, 0..1 [0.01]")
+    parser.add_argument("--gripper-scale", type=float, default=1.0,
+                        help="multiplies the gripper column (CSV input only), for a file whose gripper is not in "
+                             "radians [1]")
     parser.add_argument("--time-column", default="t_s", help="name of the time column, in seconds [t_s]")
     parser.add_argument("--synthetic-hz", type=float, default=90.0, help="frame rate of --synthetic [90]")
     args = parser.parse_args(argv)

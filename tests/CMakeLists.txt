@@ -89,6 +89,9 @@ set_tests_properties(realtime PROPERTIES LABELS "cli;devices")
 # The XR kinds through `retarget`, and XR runs of the loop (synthetic, frames file, MCAP recording).
 add_test(NAME xr_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/xr_cli_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(xr_cli PROPERTIES LABELS cli)
+add_test(NAME gripper_units
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gripper_units_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(gripper_units PROPERTIES LABELS cli)
 add_test(NAME run_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_smoke PROPERTIES LABELS cli)

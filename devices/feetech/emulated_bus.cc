@@ -64,17 +64,13 @@ std::array<double, kSo101Joints> SyntheticLeaderJoints(std::int64_t frame) {
   const double t_s = static_cast<double>(frame) / kSyntheticRateHz;
   std::array<double, kSo101Joints> joints{};
   for (std::size_t i = 0; i < kSo101Joints; ++i) joints[i] = devices::ProfileValue(kUpstream, i, t_s);
-  joints[kGripperIndex] *= 100.0;  // the trace convention: the gripper in percent
   return joints;
 }
 
 int EmulatedActualTicks(std::size_t index, double value) {
-  if (index == kGripperIndex) {
-    const double fraction = std::clamp(value / 100.0, 0.0, 1.0);
-    return kEmulatedGripperMinTicks +
-           static_cast<int>(std::lround(fraction * (kEmulatedGripperMaxTicks - kEmulatedGripperMinTicks)));
-  }
-  return kEmulatedHomeTicks + static_cast<int>(std::lround(value * kTicksPerTurn / (2.0 * std::numbers::pi)));
+  const int ticks = kEmulatedHomeTicks + static_cast<int>(std::lround(value * kTicksPerTurn / (2.0 * std::numbers::pi)));
+  if (index == kGripperIndex) return std::clamp(ticks, kEmulatedGripperMinTicks, kEmulatedGripperMaxTicks);
+  return ticks;
 }
 
 namespace {

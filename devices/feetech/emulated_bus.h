@@ -8,15 +8,14 @@
 // Replies are paced like the wire: 10 bits per byte at the configured baud, plus each servo's Return_Delay_Time.
 // Faults are injected from a seeded generator, so a test sees the same faults every run.
 //
-// Joint values -> "actual" encoder ticks (before the servo subtracts its Homing_Offset):
-//   arm joints (radians):     ticks = 2048 + round(rad * 4096 / 2pi)
-//   gripper (LeRobot percent, 0 = closed .. 100 = open): ticks = 2000 + round(percent / 100 * 1000), i.e. the
-//   gripper range 2000..3000 of IsaacTeleop's README and of LeRobot's IsaacTeleop bridge defaults.
-// The synthetic leader's gripper in [0, 1] is taken as a fraction of that range. That is the mapping with no
-// calibration. With one (the calibration the driver reading the bus uses), the servos invert the driver's rule
-// instead, so that the driver reads the trace back within a tick in either angle convention: a joint, in radians,
-// reports JointConversion::ToTicks(rad) (angle_convention.h; the gripper then stops at the calibration's gripper
-// range), and each servo starts with the file's Homing_Offset, as an arm LeRobot calibrated holds it.
+// Joint values (radians, gripper included: Isaac Teleop's SO-101 plugin convention) -> "actual" encoder ticks, before
+// the servo subtracts its Homing_Offset: ticks = 2048 + round(rad * 4096 / 2pi). The gripper's ticks stop at its end
+// stops 2000..3000, the gripper range of IsaacTeleop's README and of LeRobot's IsaacTeleop bridge defaults
+// (open -0.0736 rad .. closed 1.4603 rad). That is the mapping with no calibration. With one (the calibration the
+// driver reading the bus uses), the servos invert the driver's rule instead, so that the driver reads the trace back
+// within a tick in either angle convention: a joint reports JointConversion::ToTicks(rad) (angle_convention.h; the
+// gripper then stops at the calibration's gripper range), and each servo starts with the file's Homing_Offset, as an
+// arm LeRobot calibrated holds it.
 
 #include <array>
 #include <atomic>
@@ -44,7 +43,8 @@ inline constexpr std::size_t kSo101Joints = 6;
 inline constexpr std::size_t kGripperIndex = 5;
 
 /// IsaacTeleop's synthetic leader at frame `frame` (90 Hz): arm joint i = 0.6 sin(2 pi frame / 90 + 0.5 i) rad,
-/// gripper = 0.5 (1 + sin(2 pi frame / 90)) in [0, 1], returned here as percent (0..100).
+/// gripper = 0.5 (1 + sin(2 pi frame / 90)) in [0, 1], which upstream's plugin publishes in the field that carries
+/// radians on hardware, and which is taken as radians here too.
 std::array<double, kSo101Joints> SyntheticLeaderJoints(std::int64_t frame);
 
 /// Actual encoder ticks of joint `index` at joint value `value` (the mapping in the file comment).
@@ -67,8 +67,8 @@ struct EmulatedBusConfig {
   bool model_wire_time = true;     ///< pace replies like the wire; false: answer as fast as possible
   int return_delay_us = 0;         ///< initial Return_Delay_Time of every servo (rounded down to 2 us units)
   std::array<std::uint8_t, kSo101Joints> ids = {1, 2, 3, 4, 5, 6};
-  /// The joints the servos report, by name (every SO-101 joint: the five arm joints in radians, the gripper in
-  /// LeRobot percent, as devices::LoadCsvTrace reads the recordings/ CSVs); no frames: the synthetic leader.
+  /// The joints the servos report, by name (every SO-101 joint, in radians, as devices::LoadCsvTrace reads the
+  /// recordings/ CSVs); no frames: the synthetic leader.
   JointTrace trace;
   /// false: the trace advances with wall time since Start (looping). true: the k-th SYNC READ of every servo's
   /// Present_Position (k from 0) sees row k (or synthetic frame k), so a test knows which row each read saw;

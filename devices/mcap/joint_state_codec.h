@@ -16,6 +16,10 @@ inline constexpr std::string_view kJointStateSchemaName = "core.JointStateOutput
 inline constexpr std::string_view kFlatbufferEncoding = "flatbuffer";
 inline constexpr std::string_view kJointStateTopicSuffix = "/joint_state";
 inline constexpr std::string_view kJointStateTrackedTopicSuffix = "/joint_state_tracked";
+/// Channel metadata of teleopbench's joint-state topics: the unit of every position, the gripper included (upstream
+/// writes no metadata; a reader refuses another unit than radians).
+inline constexpr std::string_view kPositionUnitKey = "position_unit";
+inline constexpr std::string_view kPositionUnitRadians = "rad";
 
 /// The binary FlatBuffers schema (.bfbs, a reflection.Schema) of joint_state.fbs: the MCAP Schema record's data.
 std::span<const std::uint8_t> JointStateBinarySchema();

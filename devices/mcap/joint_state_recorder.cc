@@ -1,6 +1,8 @@
 #include "devices/mcap/joint_state_recorder.h"
 
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "retarget/core/error.h"
 
@@ -12,13 +14,15 @@ JointStateRecorder::JointStateRecorder(const std::string& path, JointStateRecord
                   "': neither topic is enabled");
   TB_THROW_UNLESS(!options_.source.empty(), "JointStateRecorder(): '", path, "': empty source name");
   const std::uint16_t schema = writer_.AddSchema(kJointStateSchemaName, kFlatbufferEncoding, JointStateBinarySchema());
+  const std::vector<std::pair<std::string, std::string>> metadata = {
+      {std::string(kPositionUnitKey), std::string(kPositionUnitRadians)}};
   if (options_.write_all) {
-    all_channel_ =
-        writer_.AddChannel(schema, options_.source + std::string(kJointStateTopicSuffix), kFlatbufferEncoding);
+    all_channel_ = writer_.AddChannel(schema, options_.source + std::string(kJointStateTopicSuffix),
+                                      kFlatbufferEncoding, metadata);
   }
   if (options_.write_tracked) {
     tracked_channel_ = writer_.AddChannel(schema, options_.source + std::string(kJointStateTrackedTopicSuffix),
-                                          kFlatbufferEncoding);
+                                          kFlatbufferEncoding, metadata);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <string_view>
 #include <unordered_set>
@@ -32,6 +33,28 @@ std::string_view Trim(std::string_view text) {
   return text;
 }
 
+// A joint column's header: the joint's name, optionally followed by its unit in brackets, "gripper[rad]" (what
+// SaveCsvTrace writes) or "wrist_flex [deg]". The factor takes a value in that unit to radians.
+struct JointColumn {
+  std::string name;
+  double to_radians = 1.0;
+};
+
+JointColumn ParseJointColumn(std::string_view header, const std::string& path, std::size_t column) {
+  const std::size_t bracket = header.find('[');
+  if (bracket == std::string_view::npos) return {std::string(header), 1.0};
+  const std::string_view name = Trim(header.substr(0, bracket));
+  TB_THROW_UNLESS(header.back() == ']', "LoadCsvTrace(): '", path, "' line 1: column ", column, " '", header,
+                  "': a unit is written in brackets at the end, as in 'gripper[rad]'");
+  const std::string_view unit = Trim(header.substr(bracket + 1, header.size() - bracket - 2));
+  TB_THROW_UNLESS(!name.empty(), "LoadCsvTrace(): '", path, "' line 1: column ", column, " has no name");
+  if (unit == "rad") return {std::string(name), 1.0};
+  if (unit == "deg") return {std::string(name), std::numbers::pi / 180.0};
+  TB_THROW("LoadCsvTrace(): '", path, "' line 1: column ", column, " '", header, "': unknown unit '", unit,
+           "'; expected rad or deg (joint positions, the gripper included, are radians; a column in another unit, "
+           "such as a gripper in percent, takes --gripper-scale without a unit)");
+}
+
 }  // namespace
 
 JointTrace LoadCsvTrace(const std::string& path, const CsvTraceOptions& options) {
@@ -50,13 +73,23 @@ JointTrace ParseCsvTrace(std::string_view text, const std::string& path, const C
   };
   std::string_view line;
   TB_THROW_UNLESS(next_line(line), "LoadCsvTrace(): '", path, "' is empty");
-  std::vector<std::string> names;
-  for (const std::string_view field : SplitCommas(line)) names.emplace_back(Trim(field));
-  TB_THROW_UNLESS(names.size() >= 2 && names[0] == options.time_column, "LoadCsvTrace(): '", path,
+  const std::vector<std::string_view> header = SplitCommas(line);
+  TB_THROW_UNLESS(header.size() >= 2 && Trim(header[0]) == options.time_column, "LoadCsvTrace(): '", path,
                   "' line 1: the header must be '", options.time_column, ",<joint>,...', got '", Trim(line), "'");
+  std::vector<std::string> names;         // names[0] is the time column
+  std::vector<double> factors;            // the factor taking column i's values to the trace's unit
+  names.emplace_back(options.time_column);
+  factors.push_back(1.0);
   std::unordered_set<std::string_view> seen;  // a linear check: a hostile header may have many columns
+  for (std::size_t i = 1; i < header.size(); ++i) {
+    const std::string_view field = Trim(header[i]);
+    TB_THROW_UNLESS(!field.empty(), "LoadCsvTrace(): '", path, "' line 1: column ", i + 1, " has no name");
+    JointColumn column = ParseJointColumn(field, path, i + 1);
+    const bool gripper = column.name == options.gripper_joint;
+    factors.push_back(gripper ? column.to_radians * options.gripper_scale : column.to_radians);
+    names.push_back(std::move(column.name));
+  }
   for (std::size_t i = 1; i < names.size(); ++i) {
-    TB_THROW_UNLESS(!names[i].empty(), "LoadCsvTrace(): '", path, "' line 1: column ", i + 1, " has no name");
     TB_THROW_UNLESS(seen.insert(names[i]).second, "LoadCsvTrace(): '", path, "' line 1: joint '", names[i],
                     "' appears twice");
   }
@@ -89,7 +122,7 @@ JointTrace ParseCsvTrace(std::string_view text, const std::string& path, const C
       }
       JointSample& joint = frame.joints[i - 1];
       joint.name = names[i];
-      joint.position = names[i] == options.gripper_joint ? value * options.gripper_scale : value;
+      joint.position = value * factors[i];
     }
     TB_THROW_UNLESS(t_s >= 0.0 && t_s < 9.2e9, "LoadCsvTrace(): '", path, "' line ", line_number, ": time ", t_s,
                     " s is out of range");
@@ -108,7 +141,7 @@ void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTra
   TB_THROW_UNLESS(!trace.frames.empty(), "SaveCsvTrace(): '", path, "': the trace is empty");
   const JointStateFrame& first = trace.frames.front();
   std::string text = options.time_column;
-  for (const JointSample& joint : first.joints) text += "," + joint.name;
+  for (const JointSample& joint : first.joints) text += "," + joint.name + "[rad]";
   text += "\n";
   char number[64];
   for (const JointStateFrame& frame : trace.frames) {
@@ -123,9 +156,7 @@ void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTra
       TB_THROW_UNLESS(joint.name == first.joints[i].name, "SaveCsvTrace(): '", path, "': frame at ",
                       frame.sample_time_ns, " ns has joint '", joint.name, "' where the first has '",
                       first.joints[i].name, "'");
-      const double value =
-          joint.name == options.gripper_joint ? joint.position * options.gripper_scale : joint.position;
-      std::snprintf(number, sizeof(number), ",%.*f", options.decimals, value);
+      std::snprintf(number, sizeof(number), ",%.*f", options.decimals, joint.position);
       text += number;
     }
     text += "\n";

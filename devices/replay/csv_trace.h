@@ -1,8 +1,10 @@
 #pragma once
 
-// CSV joint traces (the recordings/ format): a header `t_s,<joint>,<joint>,...` and one row per sample, the time in
-// seconds from the first sample, each joint's position in the trace's units. Import rejects a malformed header,
-// ragged rows, non-numeric or non-finite values and times that do not strictly increase, naming file and line.
+// CSV joint traces (the recordings/ format): a header `t_s,<joint>[rad],<joint>[rad],...` and one row per sample, the
+// time in seconds from the first sample, then each joint's position. Joint positions are radians, the gripper
+// included (Isaac Teleop's SO-101 plugin convention): a column may say so, `gripper[rad]`, or say `[deg]` to be
+// converted; a column without a unit is read as radians. Import rejects a malformed header, an unknown unit, ragged
+// rows, non-numeric or non-finite values and times that do not strictly increase, naming file and line.
 
 #include <string>
 #include <string_view>
@@ -14,8 +16,8 @@ namespace tb::devices {
 struct CsvTraceOptions {
   std::string device_id = "so101_leader";  ///< written into every imported frame
   std::string time_column = "t_s";
-  /// Multiplies the column named `gripper_joint` on import (and on export). The recordings/ CSVs hold the gripper
-  /// in LeRobot percent; 0.01 gives the open fraction used by the frames files.
+  /// Import: multiplies the column named `gripper_joint`, for a file whose gripper is in another unit than its
+  /// header says (1: none; the recordings/ CSVs are radians).
   double gripper_scale = 1.0;
   std::string gripper_joint = "gripper";
   int decimals = 6;  ///< export: digits after the point for times and positions
@@ -30,7 +32,7 @@ JointTrace LoadCsvTrace(const std::string& path, const CsvTraceOptions& options 
 JointTrace ParseCsvTrace(std::string_view text, const std::string& path, const CsvTraceOptions& options = {});
 
 /// Writes `trace` as CSV (times relative to the first frame), atomically (temporary file + rename). The joint
-/// columns are the first frame's joint names; every frame must have the same joints.
+/// columns are the first frame's joint names, each with its unit, `[rad]`; every frame must have the same joints.
 /// @throws std::exception naming the file on failure.
 void SaveCsvTrace(const JointTrace& trace, const std::string& path, const CsvTraceOptions& options = {});
 

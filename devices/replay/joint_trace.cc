@@ -32,7 +32,9 @@ const mcap::McapChannel& ChooseChannel(const mcap::McapReader& reader, const std
                     "'; topics: ", FormatNameList(topics));
     return *channel;
   }
-  for (const std::string_view suffix : {mcap::kJointStateTopicSuffix, mcap::kJointStateTrackedTopicSuffix}) {
+  // `_tracked` first, as upstream's ReplayJointStateTrackerImpl reads only that topic; `<source>/joint_state` may hold
+  // more samples (every one drained from the device, several per step) than the replay would see.
+  for (const std::string_view suffix : {mcap::kJointStateTrackedTopicSuffix, mcap::kJointStateTopicSuffix}) {
     const mcap::McapChannel* found = nullptr;
     int count = 0;
     for (const auto& channel : reader.channels()) {
@@ -58,6 +60,11 @@ JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& option
                       schema->name == mcap::kJointStateSchemaName,
                   "LoadMcapTrace(): '", path, "' topic '", channel.topic, "' is not ", mcap::kJointStateSchemaName,
                   " in flatbuffer encoding");
+  for (const auto& [key, value] : channel.metadata) {
+    TB_THROW_UNLESS(key != mcap::kPositionUnitKey || value == mcap::kPositionUnitRadians, "LoadMcapTrace(): '", path,
+                    "' topic '", channel.topic, "' says its positions are in '", value, "'; expected '",
+                    mcap::kPositionUnitRadians, "' (", mcap::kPositionUnitKey, ")");
+  }
   JointTrace trace;
   for (const mcap::McapMessage& message : reader.messages()) {
     if (message.channel_id != channel.id) continue;

@@ -15,8 +15,9 @@ namespace tb::devices {
 using tb::JointTrace;
 
 struct McapTraceOptions {
-  /// The topic to read. Empty: the only `*/joint_state` topic of the file, else the only `*/joint_state_tracked`
-  /// one (an error lists them if there are several).
+  /// The topic to read. Empty: the only `*/joint_state_tracked` topic of the file (the one Isaac Teleop's replay
+  /// reads: one sample per session step), else the only `*/joint_state` one (an error lists them if there are
+  /// several).
   std::string topic;
   /// A file cut short (no footer, a record cut off) is an error instead of recovered up to its last chunk.
   bool strict = false;

@@ -40,8 +40,8 @@ Graph BuildSo101EePosePipeline(const std::string& urdf_path) {
   JointStateRetargeterConfig config{.device_joints = joints};
   config.urdf_path = urdf_path;
   config.ee_link = "gripper_frame_link";
-  config.gripper_open = 1.0;
-  config.gripper_close = 0.0;
+  config.gripper_open = kSo101LeaderGripperOpenRad;
+  config.gripper_close = kSo101LeaderGripperClosedRad;
   NodeHandle retargeter = builder.Add<JointStateRetargeter>("leader_ee", JointStateRetargeterMode::kEePose, config);
   retargeter.Connect({{JointStateRetargeter::kJointsInput, source.Output(JointStateSource::kJointsOutput)}});
 

@@ -18,8 +18,9 @@ nodes:
       joint_names: [shoulder_pan, shoulder_lift, elbow_flex, wrist_flex, wrist_roll, gripper]
 
   # Every joint on the chain to gripper_frame_link must be a device joint; the gripper is not in the chain and
-  # becomes the gripper command. The recordings carry the gripper as an open fraction (0 closed .. 1 open), so
-  # open = 1 and close = 0 turn it into closedness.
+  # becomes the gripper command. The leader's gripper is radians about its home tick (Isaac Teleop's SO-101 plugin);
+  # open and close are the ends of the gripper range of Isaac Teleop's README, 2000..3000 ticks about home 2048,
+  # also the defaults of LeRobot's Isaac Teleop bridge, so the command is closedness (0 open .. 1 closed).
   - id: leader_ee
     kind: JointStateRetargeter
     config:
@@ -28,8 +29,8 @@ nodes:
       urdf_path: ../so101_leader.urdf
       ee_link: gripper_frame_link
       gripper_joint: gripper
-      gripper_open: 1.0
-      gripper_close: 0.0
+      gripper_open: -0.0736311   # (2000 - 2048) ticks * 2pi/4096
+      gripper_close: 1.4603497   # (3000 - 2048) ticks * 2pi/4096
     inputs:
       joints: [leader, joints]
 

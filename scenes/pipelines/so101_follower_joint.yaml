@@ -1,7 +1,6 @@
 # The SO-101 joint mirror for the MuJoCo follower (teleopbench run --action joint): the leader's five arm joints
-# one to one, and the gripper mapped from the leader's open fraction (0 closed .. 1 open: the recordings/ traces
-# and the synthetic leader) onto the follower gripper's range [-0.174533, 1.74533] rad:
-#   gripper = -0.174533 + 1.919863 * open_fraction
+# one to one, and the leader's gripper (radians, as Isaac Teleop's SO-101 plugin reports it) mapped onto the
+# follower gripper's range [-0.174533, 1.74533] rad by its open fraction, as LeRobot's Isaac Teleop bridge does.
 # The action labels are the follower's joint names, so every one maps to an actuator of scenes/so101_follower.xml.
 
 nodes:
@@ -16,8 +15,11 @@ nodes:
     config:
       mode: joint
       device_joints: [shoulder_pan, shoulder_lift, elbow_flex, wrist_flex, wrist_roll, gripper]
-      scale: {gripper: 1.919863}
-      offset: {gripper: -0.174533}
+      # The leader's gripper radians (Isaac Teleop's plugin: open at tick 2000 = -0.0736311 rad, closed at tick 3000 =
+      # 1.4603497 rad) onto the follower's gripper joint, closed at -0.174533 rad and open at 1.745330 rad (the limits
+      # of so101_new_calib): follower = -0.174533 + 1.919863 (1.4603497 - leader) / 1.5339808.
+      scale: {gripper: -1.2515561}
+      offset: {gripper: 1.6531766}
     inputs:
       joints: [leader, joints]
 

@@ -1,6 +1,7 @@
 # SO-101 task-space teleoperation for the MuJoCo follower (teleopbench run --action task): the leader's joints
 # through forward kinematics of scenes/so101_leader.urdf to gripper_frame_link, flattened with the gripper
-# closedness (the leader's open fraction inverted: 0 open .. 1 closed) into the 8-D action
+# closedness (the leader's gripper radians between open, tick 2000, and closed, tick 3000: 0 open .. 1 closed)
+# into the 8-D action
 # [x, y, z, qx, qy, qz, qw, gripper] that the follower's differential IK consumes.
 
 nodes:
@@ -18,8 +19,8 @@ nodes:
       urdf_path: ../so101_leader.urdf
       ee_link: gripper_frame_link
       gripper_joint: gripper
-      gripper_open: 1.0
-      gripper_close: 0.0
+      gripper_open: -0.0736311   # (2000 - 2048) ticks * 2pi/4096
+      gripper_close: 1.4603497   # (3000 - 2048) ticks * 2pi/4096
     inputs:
       joints: [leader, joints]
 

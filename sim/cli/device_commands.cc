@@ -99,7 +99,6 @@ void RunEmulate(const EmulateOptions& options) {
   config.baud_rate = options.baud_rate;
   config.return_delay_us = options.return_delay_us;
   config.model_wire_time = !options.no_wire_time;
-  // The CSV's gripper column stays in LeRobot percent, the unit the emulated gripper servo is mapped from.
   if (!options.trace.empty()) config.trace = devices::LoadCsvTrace(options.trace);
   config.faults = {.seed = options.seed,
                    .drop_probability = options.drop,
@@ -175,7 +174,7 @@ void AddDeviceCommands(CLI::App& app) {
   CLI::App* emulate = app.add_subcommand("emulate", "Emulate a Feetech servo bus on a pseudo-terminal");
   emulate->add_option("model", emulate_options->model, "What to emulate: so101")->required();
   emulate->add_option("--link", emulate_options->link, "Path to symlink the pty at (e.g. /tmp/so101)")->required();
-  emulate->add_option("--trace", emulate_options->trace, "Trace CSV (t_s + joints; gripper in percent)");
+  emulate->add_option("--trace", emulate_options->trace, "Trace CSV (t_s + joints in radians, gripper included)");
   emulate->add_flag("--synthetic", emulate_options->synthetic, "IsaacTeleop's synthetic leader (the default)");
   emulate->add_option("--baud", emulate_options->baud_rate, "Baud rate of the wire-time model")
       ->capture_default_str()

@@ -309,6 +309,11 @@ void RunInspect(const std::string& path) {
     std::printf("  [%u] %s  (%s, schema %u)  %llu messages  %.3f s  %.1f Hz\n", static_cast<unsigned>(channel.id),
                 channel.topic.c_str(), channel.message_encoding.c_str(), static_cast<unsigned>(channel.schema_id),
                 static_cast<unsigned long long>(s.count), duration, rate);
+    if (!channel.metadata.empty()) {
+      std::printf("      metadata:");
+      for (const auto& [key, value] : channel.metadata) std::printf(" %s=%s", key.c_str(), value.c_str());
+      std::printf("\n");
+    }
     PrintGaps(s.times);
   }
   std::printf("messages: %zu, duration %.3f s (log time %.9f .. %.9f s)\n", reader.messages().size(),
@@ -329,7 +334,7 @@ void RunConvert(const ConvertOptions& options) {
   if (in.kind == StreamKind::kCsv) {
     devices::CsvTraceOptions csv;
     csv.device_id = options.device_id;
-    csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 0.01;
+    csv.gripper_scale = options.gripper_scale;
     const devices::JointTrace trace = devices::LoadCsvTrace(in.path, csv);
     devices::McapTraceWriteOptions write;
     write.source = options.source;
@@ -340,6 +345,8 @@ void RunConvert(const ConvertOptions& options) {
                  options.out.c_str());
     return;
   }
+  TB_USAGE_UNLESS(options.gripper_scale == 1.0, "convert: --gripper-scale applies to a CSV input only (an MCAP trace, ",
+                  "like the CSV it becomes, holds radians)");
   TB_USAGE_UNLESS(options.topic.empty() || in.topic.empty() || options.topic == in.topic, "convert: --topic '",
                   options.topic, "' and IN's '#", in.topic, "' disagree");
   devices::McapTraceOptions read;
@@ -347,9 +354,7 @@ void RunConvert(const ConvertOptions& options) {
   read.strict = options.strict;
   const devices::JointTrace trace = devices::LoadMcapTrace(in.path, read);
   WarnIfRecovered(trace);
-  devices::CsvTraceOptions csv;
-  csv.gripper_scale = options.gripper_scale != 0.0 ? options.gripper_scale : 100.0;
-  devices::SaveCsvTrace(trace, out.path, csv);
+  devices::SaveCsvTrace(trace, out.path);
   std::fprintf(stderr, "convert: %zu frames '%s' -> '%s'\n", trace.frames.size(), options.in.c_str(),
                options.out.c_str());
 }
@@ -392,7 +397,7 @@ void AddRecordingCommands(CLI::App& app) {
       ->capture_default_str();
   convert->add_option("--topic", convert_options->topic, "MCAP input topic (default: the */joint_state topic)");
   convert->add_option("--gripper-scale", convert_options->gripper_scale,
-                      "factor on the gripper column (default 0.01 for CSV -> MCAP: percent -> fraction; 100 back)")
+                      "CSV input: a factor taking its gripper column to radians (default 1: already radians)")
       ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
   AddCompressionOption(convert, convert_options->compression);
   convert->add_flag("--strict", convert_options->strict,

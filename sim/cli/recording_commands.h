@@ -35,7 +35,7 @@ struct ConvertOptions {
   std::string source = "leader";
   std::string device_id = "so101_leader";
   std::string topic;          ///< MCAP input: the topic to export (empty: the joint_state topic)
-  double gripper_scale = 0.0; ///< 0: 0.01 for CSV -> MCAP (percent -> fraction), 100 for MCAP -> CSV
+  double gripper_scale = 1.0; ///< CSV -> MCAP: multiplies the CSV's gripper column (every trace holds radians)
   mcap::Compression compression = mcap::Compression::kNone;
   bool strict = false;        ///< an MCAP input cut short: an error, not a warning
 };

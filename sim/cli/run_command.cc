@@ -197,7 +197,7 @@ void AddRunCommand(CLI::App& app) {
                    std::string("Leader stream: ") + std::string(kStreamSyntax) + " (a recording, not a live device)")
       ->capture_default_str();
   command->add_option("--gripper-scale", options->gripper_scale,
-                      "CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)")
+                      "CSV traces: a factor taking the gripper column to radians (1: it is radians)")
       ->capture_default_str()
       ->check(InRange(0, kMaxGripperScale, /*min_open=*/true));
   command->add_option("--pipeline", options->pipeline,

@@ -25,7 +25,7 @@ struct RunOptions {
   std::optional<double> kp;         ///< overrides the preset's stiffness (N·m/rad), e.g. to tune it
   /// "synthetic:<profile>" (upstream, step, chirp, sweep) or a trace file (.csv or .mcap).
   std::string stream = "synthetic:upstream";
-  double gripper_scale = 0.01;  ///< CSV traces: multiplies the gripper column (LeRobot percent -> open fraction)
+  double gripper_scale = 1.0;  ///< CSV traces: multiplies the gripper column (1: the trace holds radians, as it should)
   std::string pipeline;         ///< empty: the built-in so101_follower_<joint|task> (scenes/pipelines/)
   std::string inline_pipeline;  ///< a scenario's pipeline given inline (YAML text); used when `pipeline` is empty
   std::string pipeline_source;  ///< names the inline pipeline in messages

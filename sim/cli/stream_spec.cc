@@ -167,7 +167,7 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
       // The real driver reading an in-process emulator over a pty: six servos following upstream's synthetic leader.
       feetech::EmulatedSo101LeaderConfig config;
       config.bus.faults = options.bus_faults;
-      // The servos replay the recording as read from its file: the gripper in LeRobot percent, as on the wire.
+      // The servos replay the recording as read from its file, every joint in radians.
       if (!spec.path.empty()) config.bus.trace = devices::LoadCsvTrace(spec.path);
       // The emulated servos invert the driver's calibration and convention (EmulatedSo101Leader), so the recording
       // comes back out of the driver within a tick under either.

@@ -47,14 +47,14 @@ TEST(StreamSpecTest, WhatIsNotAStreamIsRefusedWithTheSyntax) {
 
 TEST(StreamSpecTest, DevicesAreMadeAndTraceFilesLoadedAtOnce) {
   StreamOptions options;
-  options.gripper_scale = 0.01;
+  options.gripper_scale = 0.5;
   const std::unique_ptr<devices::LeaderDevice> csv = MakeLeaderDevice(
       ParseStreamSpec(tb::testing::Repo("recordings/so101_bipu_startled.csv"), "--s"), options);
   const auto* replay = dynamic_cast<const devices::TraceReplay*>(csv.get());
   ASSERT_NE(replay, nullptr);
   EXPECT_EQ(replay->trace().frames.size(), 566u);
-  // The first row's gripper column (0.082237 percent) times the gripper scale.
-  EXPECT_NEAR(replay->trace().frames.front().Find("gripper")->position, 0.082237 * 0.01, 1e-12);
+  // The first row's gripper column (1.459088 rad) times the gripper scale.
+  EXPECT_NEAR(replay->trace().frames.front().Find("gripper")->position, 1.459088 * 0.5, 1e-12);
   EXPECT_THAT([&] { MakeLeaderDevice(ParseStreamSpec("missing.mcap", "--s"), options); },
               ThrowsMessage<tb::Error>(HasSubstr("missing.mcap")));
 }

@@ -139,8 +139,9 @@ TEST(CalibrationFlowTest, ScriptedRunAgainstTheEmulatorThenReadsWithIt) {
   }
   EXPECT_EQ(calibration.motors[4].range_min, 0);  // wrist_roll: full turn, as LeRobot does
   EXPECT_EQ(calibration.motors[4].range_max, 4095);
+  // The synthetic gripper swings 0..1 rad (radians, like every joint) = 2048..2700 ticks.
   EXPECT_NEAR(calibration.motors[5].range_max - calibration.motors[5].range_min,
-              kEmulatedGripperMaxTicks - kEmulatedGripperMinTicks, 12);
+              EmulatedActualTicks(kGripperIndex, 1.0) - EmulatedActualTicks(kGripperIndex, 0.0), 12);
   port.Close();
 
   // Round trip: the file the flow made, read back, drives a leader on the same (now homed) servos.

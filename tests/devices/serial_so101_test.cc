@@ -210,7 +210,10 @@ TEST(So101LeaderTest, CalibrationClampsSignsAndNormalisesTheGripper) {
     // home = (0 + 4095) / 2 = 2047, one tick below the emulator's 2048.
     EXPECT_NEAR(frame.joints[0].position, -(expected[0] + kTickRad), kTickRad);
     EXPECT_NEAR(frame.joints[1].position, std::clamp(expected[1], -100 * kTickRad, 100 * kTickRad), kTickRad);
-    EXPECT_NEAR(frame.joints[5].position, expected[5] / 100.0, 1e-3);
+    const double gripper_fraction = static_cast<double>(EmulatedActualTicks(kGripperIndex, expected[5]) -
+                                                        kEmulatedGripperMinTicks) /
+                                    (kEmulatedGripperMaxTicks - kEmulatedGripperMinTicks);
+    EXPECT_NEAR(frame.joints[5].position, gripper_fraction, 1e-12);
     EXPECT_GE(frame.joints[5].position, 0.0);
     EXPECT_LE(frame.joints[5].position, 1.0);
   }

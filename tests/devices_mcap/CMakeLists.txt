@@ -3,6 +3,7 @@ tb_add_test(mcap_tests
   SOURCES
     mcap_roundtrip_test.cc
     joint_trace_test.cc
+    joint_units_test.cc
   LIBS tb::mcap tb::replay
   LABELS devices)
 

@@ -31,6 +31,7 @@ TEST(InspectTest, PrintsChannelsSchemasCountsDurationAndRate) {
   EXPECT_THAT(out, HasSubstr("[1] core.JointStateOutputRecord (flatbuffer, "));
   EXPECT_THAT(out, HasSubstr("[1] leader/joint_state  (flatbuffer, schema 1)  566 messages  10.826 s  52.2 Hz"));
   EXPECT_THAT(out, HasSubstr("[2] leader/joint_state_tracked"));
+  EXPECT_THAT(out, HasSubstr("      metadata: position_unit=rad\n"));
   EXPECT_THAT(out, HasSubstr("messages: 1132, duration 10.826 s"));
 }
 

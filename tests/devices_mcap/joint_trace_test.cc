@@ -160,8 +160,8 @@ TEST(CsvTraceTest, RealRecordingRoundTripsExactly) {
 
 TEST(CsvTraceTest, CsvToMcapToCsv) {
   const std::string source = Recording("so101_bipu_startled.csv");
-  const JointTrace csv = LoadCsvTrace(source, {.gripper_scale = 0.01});
-  EXPECT_NEAR(csv.frames[0].joints[5].position, 0.00082237, 1e-12);
+  const JointTrace csv = LoadCsvTrace(source);
+  EXPECT_NEAR(csv.frames[0].joints[5].position, 1.459088, 1e-12);  // the gripper, in radians like every joint
   const std::string mcap_path = ScratchPath("startled.mcap");
   SaveMcapTrace(csv, mcap_path);
   const JointTrace back = LoadMcapTrace(mcap_path);
@@ -174,12 +174,11 @@ TEST(CsvTraceTest, CsvToMcapToCsv) {
     }
   }
   const std::string csv_path = ScratchPath("startled.csv");
-  SaveCsvTrace(back, csv_path, {.gripper_scale = 100.0});
+  SaveCsvTrace(back, csv_path);
   const JointTrace again = LoadCsvTrace(csv_path);
-  const JointTrace original = LoadCsvTrace(source);
-  for (std::size_t i = 0; i < original.frames.size(); ++i) {
-    for (std::size_t j = 0; j < original.frames[i].joints.size(); ++j) {
-      EXPECT_NEAR(again.frames[i].joints[j].position, original.frames[i].joints[j].position, 1.5e-6);
+  for (std::size_t i = 0; i < csv.frames.size(); ++i) {
+    for (std::size_t j = 0; j < csv.frames[i].joints.size(); ++j) {
+      EXPECT_NEAR(again.frames[i].joints[j].position, csv.frames[i].joints[j].position, kFloatTol);
     }
   }
 }

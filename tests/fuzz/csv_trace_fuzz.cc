@@ -36,7 +36,7 @@ void Check(const tb::JointTrace& trace) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   tb::devices::CsvTraceOptions recordings;
-  recordings.gripper_scale = 0.01;  // csv_trace.h: recordings/ holds the gripper in LeRobot percent
+  recordings.gripper_scale = 0.01;  // csv_trace.h: a gripper column in another unit than radians
   for (const tb::devices::CsvTraceOptions& options : {tb::devices::CsvTraceOptions{}, recordings}) {
     try {
       Check(tb::devices::ParseCsvTrace(text, "fuzz.csv", options));

@@ -39,9 +39,9 @@ const std::string kTaskPipeline(tb::testing::kSo101TaskPipeline);
 constexpr double kControlPeriodS = 0.01;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-// The pipeline's gripper map (so101_follower_joint.yaml): open fraction -> rad.
-constexpr double kGripperScale = 1.919863;
-constexpr double kGripperOffset = -0.174533;
+// The pipeline's gripper map (so101_follower_joint.yaml): the leader's gripper radians -> the follower's.
+constexpr double kGripperScale = -1.2515561;
+constexpr double kGripperOffset = 1.6531766;
 
 struct Recording {
   std::string path;
@@ -78,8 +78,7 @@ RunResult RunLoop(devices::LeaderDevice& device, ClosedLoopConfig config, const 
 }
 
 devices::JointTrace LoadRecording(const Recording& recording) {
-  // As `teleopbench run` reads them: the gripper column from LeRobot percent to the open fraction.
-  return devices::LoadCsvTrace(Repo(recording.path), devices::CsvTraceOptions{.gripper_scale = 0.01});
+  return devices::LoadCsvTrace(Repo(recording.path));  // as `teleopbench run` reads them: radians
 }
 
 RunResult RunRecording(const Recording& recording, ClosedLoopConfig config = {}) {
@@ -238,7 +237,7 @@ TEST(FidelityTest, TaskModeStartsAtTheFirstCommandsIkSolution) {
 
 // --- The gripper, the end effector, the waiting --------------------------------------------------------------------
 
-// The gripper's leader is the open fraction mapped through the pipeline's own affine: the leader -> follower score is
+// The gripper's leader is its radians mapped through the pipeline's own affine: the leader -> follower score is
 // radians against radians (measured 0.48 mrad on bipu), not a fraction against radians (172 mrad before).
 constexpr double kGripperLeaderRmseBound = 5e-3;
 

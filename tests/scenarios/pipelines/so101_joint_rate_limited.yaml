@@ -13,8 +13,8 @@ nodes:
     config:
       mode: joint
       device_joints: [shoulder_pan, shoulder_lift, elbow_flex, wrist_flex, wrist_roll, gripper]
-      scale: {gripper: 1.919863}
-      offset: {gripper: -0.174533}
+      scale: {gripper: -1.2515561}  # the leader's gripper radians onto the follower's (so101_follower_joint.yaml)
+      offset: {gripper: 1.6531766}
     inputs:
       joints: [leader, joints]
 
