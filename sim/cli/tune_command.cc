@@ -123,10 +123,7 @@ std::vector<std::string> FlagsFor(const std::vector<Parameter>& parameters, cons
 std::optional<double> ReadObjective(const fs::path& report, const std::string& metric) {
   std::error_code error;
   if (!fs::is_regular_file(report, error)) return std::nullopt;
-  const loop::Criterion criterion{metric, "<", 0.0, metric};
-  const std::vector<loop::CriterionResult> results =
-      loop::EvaluateCriteria({&criterion, 1}, ReadRegularFile(report, kMaxConfigFileBytes, "tune", "report"));
-  return results.front().measured;
+  return loop::ReadMetric(ReadRegularFile(report, kMaxConfigFileBytes, "tune", "report"), metric);
 }
 
 class Tuner {
@@ -368,7 +365,7 @@ void AddTuneCommand(CLI::App& app) {
 void RunTune(const TuneOptions& options, const CLI::App& run_command) {
   TB_USAGE_UNLESS(std::any_of(kMethods.begin(), kMethods.end(), [&](const Method& m) { return m.name == options.method; }),
                   "tune: --method must be one of [bobyqa, neldermead, crs2, mlsl], got '", options.method, "'");
-  ParseFlagValue("tune: --objective", [&] { return loop::ParseCriterion(options.objective + " < 0"); });
+  ParseFlagValue("tune: --objective", [&] { loop::CheckMetricPath(options.objective, "the path"); });
   const std::vector<Parameter> parameters = ParseParameters(options.params, run_command);
   const Scenario scenario = LoadScenario(options.scenario, run_command);
   const std::string out_path = options.out.empty() ? "teleopbench-out/tune-" + scenario.name : options.out;

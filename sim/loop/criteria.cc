@@ -22,6 +22,10 @@ std::string_view Trim(std::string_view text) {
   return text;
 }
 
+bool IsMetricPath(std::string_view path) {
+  return !path.empty() && path.find_first_of(" \t<>=!") == std::string_view::npos;
+}
+
 bool Holds(double value, std::string_view op, double threshold) {
   if (op == "<") return value < threshold;
   if (op == "<=") return value <= threshold;
@@ -57,6 +61,12 @@ const json* Find(const json& report, std::string_view path, std::string& missing
   return node;
 }
 
+json ParseReport(std::string_view report_json) {
+  json report = json::parse(report_json.begin(), report_json.end(), nullptr, /*allow_exceptions=*/false);
+  TB_THROW_UNLESS(!report.is_discarded(), "the report is not JSON");
+  return report;
+}
+
 std::string Number(double value) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.6g", value);
@@ -71,8 +81,8 @@ Criterion ParseCriterion(std::string_view text) {
     if (at == std::string_view::npos) continue;
     const std::string_view metric = Trim(text.substr(0, at));
     const std::string_view number = Trim(text.substr(at + op.size()));
-    TB_THROW_UNLESS(!metric.empty() && metric.find_first_of(" \t<>=!") == std::string_view::npos,
-                    "criterion '", text, "': expected METRIC OP NUMBER, e.g. scores.ee.position_mm.p95_abs < 10");
+    TB_THROW_UNLESS(IsMetricPath(metric), "criterion '", text,
+                    "': expected METRIC OP NUMBER, e.g. scores.ee.position_mm.p95_abs < 10");
     double threshold = 0.0;
     const auto parsed = std::from_chars(number.data(), number.data() + number.size(), threshold);
     TB_THROW_UNLESS(!number.empty() && parsed.ec == std::errc() && parsed.ptr == number.data() + number.size() &&
@@ -83,9 +93,21 @@ Criterion ParseCriterion(std::string_view text) {
   TB_THROW("criterion '", text, "': no comparison; expected METRIC OP NUMBER with OP one of < <= > >= == !=");
 }
 
+void CheckMetricPath(std::string_view path, std::string_view what) {
+  TB_THROW_UNLESS(IsMetricPath(path), what, " '", path,
+                  "': expected a report.json path, e.g. scores.aggregate_command_vs_follower.error.rmse");
+}
+
+std::optional<double> ReadMetric(std::string_view report_json, std::string_view path) {
+  const json report = ParseReport(report_json);
+  std::string missing;
+  const json* node = Find(report, path, missing);
+  if (node == nullptr || !node->is_number()) return std::nullopt;
+  return node->get<double>();
+}
+
 std::vector<CriterionResult> EvaluateCriteria(std::span<const Criterion> criteria, std::string_view report_json) {
-  const json report = json::parse(report_json.begin(), report_json.end(), nullptr, /*allow_exceptions=*/false);
-  TB_THROW_UNLESS(!report.is_discarded(), "EvaluateCriteria(): the report is not JSON");
+  const json report = ParseReport(report_json);
   std::vector<CriterionResult> results;
   for (const Criterion& criterion : criteria) {
     CriterionResult result{criterion, std::nullopt, false, {}};

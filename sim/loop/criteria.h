@@ -29,6 +29,13 @@ struct Criterion {
 /// Parses "PATH OP NUMBER". @throws std::exception naming the text and what is wrong.
 Criterion ParseCriterion(std::string_view text);
 
+/// Checks that `path` is a metric path (non-empty, no blanks or operators). @throws std::exception naming `what`.
+void CheckMetricPath(std::string_view path, std::string_view what);
+
+/// The number at `path` in the report (report.json's text), or nullopt if it holds none there (missing, null, not a
+/// number): what a criterion on that path measures. @throws std::exception if `report_json` is not JSON.
+std::optional<double> ReadMetric(std::string_view report_json, std::string_view path);
+
 struct CriterionResult {
   Criterion criterion;
   std::optional<double> measured;  ///< empty: the report has no number there

@@ -75,5 +75,19 @@ TEST(CriteriaTest, AMissingOrNonNumericMetricFails) {
   EXPECT_THAT([] { (void)EvaluateCriteria({}, "{not json"); }, ThrowsMessage<tb::Error>(HasSubstr("not JSON")));
 }
 
+// What tune optimises: the number a criterion on the same path would measure, read without a criterion.
+TEST(CriteriaTest, ReadMetricReadsWhatACriterionMeasures) {
+  EXPECT_EQ(ReadMetric(kReport, "scores.aggregate_command_vs_follower.error.rmse"), 0.002);
+  EXPECT_EQ(ReadMetric(kReport, "scores.joints.wrist_flex.error"), 0.25);
+  EXPECT_EQ(ReadMetric(kReport, "scores.aggregate_command_vs_follower.lag.lag_s"), std::nullopt);  // null
+  EXPECT_EQ(ReadMetric(kReport, "stats.label"), std::nullopt);                                     // not a number
+  EXPECT_EQ(ReadMetric(kReport, "scores.joints.elbow.error"), std::nullopt);                       // missing
+  EXPECT_THAT([] { (void)ReadMetric("{not json", "a"); }, ThrowsMessage<tb::Error>(HasSubstr("not JSON")));
+  CheckMetricPath("scores.joints.wrist_flex.error", "--objective");
+  EXPECT_THAT([] { CheckMetricPath("a b", "--objective"); },
+              ThrowsMessage<tb::Error>(HasSubstr("--objective 'a b': expected a report.json path")));
+  EXPECT_THAT([] { CheckMetricPath("", "--objective"); }, ThrowsMessage<tb::Error>(HasSubstr("--objective ''")));
+}
+
 }  // namespace
 }  // namespace tb::loop
