@@ -49,8 +49,13 @@ on_exit() {
 }
 trap on_exit EXIT
 
+# Where the time goes: each step's wall time, printed as a table at the end (CI has a budget; see the README).
+step_started=$SECONDS
+step_times=""
 banner() {
+  if [ "$step" != "start" ]; then step_times+=$(printf '%6d s  %s' $((SECONDS - step_started)) "$step")$'\n'; fi
   step=$1
+  step_started=$SECONDS
   printf '\n==================== %s ====================\n' "$1"
 }
 
@@ -109,7 +114,8 @@ else
   banner "libFuzzer: skipped (--no-fuzz)"
 fi
 
-step="done"
+banner "done"
+printf '\ntest.sh: step times (total %d s)\n%s' "$SECONDS" "$step_times"
 passes="Release"
 if [ "$run_asan" -eq 1 ]; then passes+=" + ASan/UBSan"; fi
 if [ "$run_fuzz" -eq 1 ]; then passes+=" + fuzz"; fi
