@@ -3,20 +3,10 @@
 # check exit codes and key output lines.
 #
 #   bash tests/cli/cli_smoke_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" cli_smoke "$@"
 pipeline="$src/scenes/pipelines/so101_joint_mirror.yaml"
 frames="$src/tests/data/so101_mirror.frames.jsonl"
 bad_frames="$src/tests/data/so101_mirror_bad.frames.jsonl"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-
-fail() {
-  echo "cli_smoke: FAIL: $*" >&2
-  exit 1
-}
 
 first_action='{"t_ns":0,"outputs":{"action":{"action_flat":[0.1,0.2,0.3,0.4,0.5,0.6]}}}'
 last_action='{"t_ns":30000000,"outputs":{"action":{"action_flat":[-0.5,0.25,1.5,-1,0,0.75]}}}'

@@ -5,18 +5,8 @@
 # the nearly closed gripper its recorder meant.
 #
 #   bash tests/cli/gripper_units_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" gripper_units "$@"
 cd "$work"
-
-fail() {
-  echo "gripper_units: FAIL: $*" >&2
-  exit 1
-}
 
 recording=$src/recordings/so101_bipu_startled.csv
 

@@ -4,25 +4,12 @@
 # destroyed, half-written or left behind.
 #
 #   bash tests/cli/hostile_input_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" hostile_input "$@"
 pipeline="$src/scenes/pipelines/so101_joint_mirror.yaml"
 frames="$src/tests/data/so101_mirror.frames.jsonl"
-work=$(mktemp -d)
 holder_pid=""
-cleanup() {
-  if [[ -n "$holder_pid" ]]; then kill "$holder_pid" 2>/dev/null || true; fi
-  rm -rf "$work"
-}
-trap cleanup EXIT
+on_exit 'if [[ -n "$holder_pid" ]]; then kill "$holder_pid" 2>/dev/null || true; fi'
 cd "$src"
-
-fail() {
-  echo "hostile_input: FAIL: $*" >&2
-  exit 1
-}
 
 # expect NAME CODE TEXT COMMAND...: COMMAND exits CODE with exactly one stderr line that contains TEXT.
 expect() {

@@ -4,16 +4,8 @@
 # $TELEOPBENCH_DATA_DIR overrides that.
 #
 #   bash tests/cli/install_test.sh <build dir>
-set -euo pipefail
-
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" install
 build=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-
-fail() {
-  echo "install: FAIL: $*" >&2
-  exit 1
-}
 
 cmake --install "$build" --prefix "$work/prefix" >"$work/install.log" || fail "cmake --install: $(tail -3 "$work/install.log")"
 installed=$work/prefix/bin/teleopbench

@@ -4,18 +4,8 @@
 # boundary, and are logged in report.json; a bad line is refused and logged; the live forms need --realtime.
 #
 #   bash tests/cli/realtime_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" realtime "$@"
 cd "$src"
-
-fail() {
-  echo "realtime: FAIL: $*" >&2
-  exit 1
-}
 
 # started NAME: waits (up to 60 s) until the run writing into $work/NAME has made its pending output folder, which it
 # does just before its first tick (after loading everything: seconds under the sanitizers on a busy machine).

@@ -3,18 +3,8 @@
 # writes report.json and timeseries.csv and exits 0; a missing trace and a malformed flag exit 1 with one line.
 #
 #   bash tests/cli/run_smoke_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" run_smoke "$@"
 cd "$src"  # the defaults (scene, pipelines) are paths relative to the repository
-
-fail() {
-  echo "run_smoke: FAIL: $*" >&2
-  exit 1
-}
 
 # check_outputs DIR ROWS: report.json parses and holds the keys below; timeseries.csv has a t_s header and ROWS
 # data rows (the loop runs floor(duration * rate) + 1 ticks: t = 0 is a tick).

@@ -4,18 +4,8 @@
 # file, an inline pipeline, the built-in default, and errors that name the file, the line and the key.
 #
 #   bash tests/cli/scenario_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" scenario "$@"
 cd "$work"  # not the repository: everything must be found from the scenario or the data folder
-
-fail() {
-  echo "scenario: FAIL: $*" >&2
-  exit 1
-}
 
 # expect NAME CODE TEXT ARGS...: `teleopbench ARGS` exits CODE and its stderr contains TEXT.
 expect() {

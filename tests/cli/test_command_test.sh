@@ -4,18 +4,8 @@
 # shards' JUnit files merge, and a failing scenario fails the suite with its metric and both numbers in the report.
 #
 #   bash tests/cli/test_command_test.sh <teleopbench binary> <source dir> <output dir>
-set -euo pipefail
-
-bin=$1
-src=$2
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" test_command "$@"
 out=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-
-fail() {
-  echo "test_command: FAIL: $*" >&2
-  exit 1
-}
 
 # The suite, as CI runs it; its outputs and JUnit file stay in the build tree for the CI artefacts.
 rm -rf "$out/scenarios"

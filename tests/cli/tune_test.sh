@@ -5,18 +5,8 @@
 # the best so far, the best parameters load back into a run, and bad flags are named.
 #
 #   bash tests/cli/tune_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" tune "$@"
 cd "$work"
-
-fail() {
-  echo "tune: FAIL: $*" >&2
-  exit 1
-}
 
 # The mis-calibration, recovered (BOBYQA, 2 workers x 40 evaluations).
 "$bin" tune "$src/tests/tune/miscalibrated_elbow.yaml" --param leader_joints.scale.elbow_flex=0.8:1.4 \

@@ -3,17 +3,7 @@
 # of the closed loop from the synthetic controller, a frames file and an MCAP recording of it.
 #
 #   bash tests/cli/xr_cli_test.sh <teleopbench binary> <source dir>
-set -euo pipefail
-
-bin=$1
-src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-
-fail() {
-  echo "xr_cli: FAIL: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" xr_cli "$@"
 
 # Every XR kind constructible from a pipeline file and computed by `retarget`, with upstream's numbers on the last of
 # three frames (tests/data/xr/all_xr_kinds.frames.jsonl).

@@ -3,16 +3,19 @@
 # HF_LEROBOT_CALIBRATION), --id with --calibration, Isaac Teleop's plain-text files (read, refused with file:line,
 # written by calibrate), and a recording replayed through the emulated arm that comes back within a tick under the
 # lerobot convention.
-set -euo pipefail
-teleopbench="$1"
-dir="$(mktemp -d)"
+#
+#   bash tests/devices/calibration_cli_test.sh <teleopbench binary>
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" calibration_cli "$@"
+teleopbench=$bin
+dir=$work
 emulator_pid=""
-cleanup() {
-  if [[ -n "$emulator_pid" ]] && kill -0 "$emulator_pid" 2>/dev/null; then kill -KILL "$emulator_pid"; fi
-  rm -rf "$dir"
+on_exit 'if [[ -n "$emulator_pid" ]] && kill -0 "$emulator_pid" 2>/dev/null; then kill -KILL "$emulator_pid"; fi'
+# This test's failures may name a log to show: fail MESSAGE [LOG] (the library's fail takes the message alone).
+fail() {
+  echo "calibration_cli: FAIL: $1" >&2
+  if [[ -n "${2:-}" ]]; then cat "$2" >&2; fi
+  exit 1
 }
-trap cleanup EXIT
-fail() { echo "FAIL: $1"; [[ -n "${2:-}" ]] && cat "$2"; exit 1; }
 
 # Runs the command; the exit code must be $1 and stderr must hold $2.
 expect_error() {

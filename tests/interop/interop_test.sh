@@ -2,10 +2,10 @@
 # MCAP interop test: teleopbench's files are read by @mcap/core (stream and indexed readers, uncompressed, zstd and
 # lz4 chunks), and a file written by @mcap/core's McapWriter is read back by teleopbench, bit-identical.
 # Usage: interop_test.sh TELEOPBENCH SOURCE_DIR WORK_DIR. Exits 77 (CTest: skipped) when node or npm is missing.
-set -euo pipefail
-teleopbench=$1
-source_dir=$2
-work=$3
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" mcap_interop "$@"
+teleopbench=$bin
+source_dir=$src
+work=$3  # kept in the build tree (node_modules, and the files for a look after a failure), not the scratch folder
 
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   echo "interop_test.sh: node/npm not found, skipping"
