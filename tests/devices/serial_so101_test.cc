@@ -347,7 +347,10 @@ TEST_F(So101FaultTest, WrongIds) {
   const FaultRun run = ReadMany(*leader_, 60, frame_);
   EXPECT_EQ(run.disconnected, 0);
   EXPECT_GT(leader_->bus_counters().wrong_id, 0);
-  EXPECT_LE(leader_->bus_counters().wrong_id, emulator_->counters().wrong_id.load());
+  // Every wrong id the bus saw was injected, or is the late reply of a transaction that had already timed out (on a
+  // loaded machine the emulator's thread can answer after the deadline; that reply then arrives unasked).
+  EXPECT_LE(leader_->bus_counters().wrong_id,
+            emulator_->counters().wrong_id.load() + leader_->bus_counters().timeouts);
   EXPECT_GT(run.ok, 0);
 }
 
