@@ -88,7 +88,8 @@ ClosedLoop::ClosedLoop(ClosedLoopConfig config, XrStream& stream, retarget::Grap
 
 ClosedLoop::ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice* device, XrStream* xr, retarget::Graph& graph,
                        const sim::Model& model)
-    : config_(std::move(config)), device_(device), xr_(xr), graph_(graph), model_(model), data_(model) {
+    : config_(std::move(config)), device_(device), xr_(xr), xr_anchor_(config_.xr_anchor), graph_(graph),
+      model_(model), data_(model) {
   CheckConfig();
   ResolveGraphEnds();
   ResolveLeaderJoints();
@@ -137,6 +138,7 @@ void ClosedLoop::ResolveGraphEnds() {
     leaf_ = graph_.FindLeafInput(config_.leader_node, config_.leader_input);
   } else {
     xr_->Bind(graph_);
+    xr_anchor_.Bind(graph_);
   }
   action_id_ = graph_.FindOutput(config_.action_output);
   const retarget::GroupType& action_type = graph_.output(action_id_).type();
@@ -500,6 +502,7 @@ void ClosedLoop::Tick(std::int64_t t_ns) {
     } else {
       status = devices::ReadStatus::kNoData;
     }
+    xr_anchor_.Write(graph_);  // after the stream, which may feed the anchor itself
   } else {
     status = device_->Read(t_ns, device_frame_);
   }

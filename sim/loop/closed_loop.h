@@ -73,6 +73,8 @@ struct ClosedLoopConfig {
   std::vector<std::string> action_labels;
   sim::TaskActionConfig task;        ///< task mode: IK, gripper mapping, X_FL and workspace scale
   sim::BaseActionConfig base;        ///< base mode: the base's joints and actuators
+  /// An XR run: the fixed world_T_anchor fed to the graph's leaf of that name, whatever the stream (XrAnchorFeeder).
+  XrAnchorConfig xr_anchor;
   std::string leader_node = "leader";              ///< the graph's leaf that takes device frames
   std::string leader_input = "deviceio_joint_state";
   /// What the leader stream is, for messages ("--stream 'rec.csv'"); empty: "the leader device '<device id>'".
@@ -170,7 +172,8 @@ class ClosedLoop {
   ///         sides), a wrong action width, a missing leaf or output.
   ClosedLoop(ClosedLoopConfig config, devices::LeaderDevice& device, retarget::Graph& graph, const sim::Model& model);
   /// An XR stream drives the run instead of a leader arm: it writes the graph's XR source leaves every tick
-  /// (config.leader_node and leader_input are not used, and no joint has a leader reference). Task mode is the
+  /// (config.leader_node and leader_input are not used, and no joint has a leader reference), and the loop feeds
+  /// config.xr_anchor to the graph's world_T_anchor leaf, if it has one, on every tick. Task mode is the
   /// usual pairing: the follower is placed at the IK solution of the first command. The stream must outlive the
   /// loop. @throws std::exception as above, or if the stream's leaves are not in the graph.
   ClosedLoop(ClosedLoopConfig config, XrStream& stream, retarget::Graph& graph, const sim::Model& model);
@@ -251,6 +254,7 @@ class ClosedLoop {
   ClosedLoopConfig config_;
   devices::LeaderDevice* device_;  // exactly one of device_ and xr_ drives the run
   XrStream* xr_;
+  XrAnchorFeeder xr_anchor_;  // an XR run: next to the stream
   retarget::Graph& graph_;
   const sim::Model& model_;
   sim::Data data_;

@@ -46,15 +46,6 @@ void FigureEightController::Bind(retarget::Graph& graph) {
   TB_THROW_UNLESS(!retarget::CheckCompatibility({"", expected, false}, {"", type, false}).has_value(),
                   "xr:figure8: leaf input '", config_.node, ".", config_.input, "' is ", type.Describe(),
                   "; expected a ControllerInput (a ControllersSource's deviceio_controller_left/right)");
-  anchor_leaf_.reset();
-  for (std::size_t i = 0; i < graph.leaf_inputs().size(); ++i) {
-    const retarget::Graph::LeafInput& leaf = graph.leaf_inputs()[i];
-    if (leaf.node != config_.anchor_node) continue;
-    TB_THROW_UNLESS(!retarget::CheckCompatibility({"", retarget::TransformMatrix(), false}, *leaf.spec).has_value(),
-                    "xr:figure8: leaf '", leaf.node, ".", leaf.input, "' is ", leaf.spec->type.Describe(),
-                    "; expected a TransformMatrix ValueInput (world_T_anchor)");
-    anchor_leaf_ = retarget::LeafInputId{i};
-  }
   bound_ = true;
 }
 
@@ -99,10 +90,30 @@ devices::ControllerSample FigureEightController::Sample(std::int64_t t_ns) const
 bool FigureEightController::Write(std::int64_t t_ns, retarget::Graph& graph) {
   TB_THROW_UNLESS(bound_, "FigureEightController::Write(): Bind() first");
   WriteControllerGroup(Sample(t_ns), graph.leaf_input(leaf_));
-  if (anchor_leaf_) {
-    retarget::WriteTransform(config_.world_T_anchor, graph.leaf_input(*anchor_leaf_).mutable_array<float>(0));
-  }
   return true;
+}
+
+// ---- XrAnchorFeeder ----
+
+XrAnchorFeeder::XrAnchorFeeder(XrAnchorConfig config) : config_(std::move(config)) {}
+
+void XrAnchorFeeder::Bind(const retarget::Graph& graph) {
+  leaf_.reset();
+  for (std::size_t i = 0; i < graph.leaf_inputs().size(); ++i) {
+    const retarget::Graph::LeafInput& leaf = graph.leaf_inputs()[i];
+    if (leaf.node != config_.node) continue;
+    TB_THROW_UNLESS(!retarget::CheckCompatibility({"", retarget::TransformMatrix(), false}, *leaf.spec).has_value(),
+                    "XR anchor: leaf '", leaf.node, ".", leaf.input, "' is ", leaf.spec->type.Describe(),
+                    "; expected a TransformMatrix ValueInput (world_T_anchor)");
+    leaf_ = retarget::LeafInputId{i};
+  }
+}
+
+void XrAnchorFeeder::Write(retarget::Graph& graph) const {
+  if (!leaf_) return;
+  retarget::GroupBuffer& leaf = graph.leaf_input(*leaf_);
+  if (leaf.present()) return;  // the stream fed it
+  retarget::WriteTransform(config_.world_T_anchor, leaf.mutable_array<float>(0));
 }
 
 // ---- samples -> standard groups ----

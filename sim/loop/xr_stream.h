@@ -8,9 +8,11 @@
 // FigureEightController is the synthetic stream for tests and examples: the right controller traces a figure eight
 // (a Gerono lemniscate) in the vertical x-z plane with a small pitch wobble about y -- a path a 5-DoF arm such as
 // the SO-101 can follow in full pose when the controller frame is its base frame -- squeezed and released on a schedule (a clutch
-// engages and disengages mid-run) and with trigger pulls (a gripper closes and opens). When the graph has a
-// TransformMatrix ValueInput named `anchor_node` (Isaac Teleop's world_T_anchor, which a ControllerTransform
-// requires every frame), the stream feeds it too, with a fixed transform.
+// engages and disengages mid-run) and with trigger pulls (a gripper closes and opens).
+//
+// XrAnchorFeeder feeds Isaac Teleop's world_T_anchor -- the TransformMatrix ValueInput a ControllerTransform,
+// HandTransform or HeadTransform requires every frame -- with a fixed transform. The closed loop binds one next to
+// whichever XR stream drives it, so every stream kind runs a pipeline that has that leaf.
 
 #include <cstdint>
 #include <optional>
@@ -89,8 +91,6 @@ struct FigureEightControllerConfig {
   std::vector<TimeWindow> squeezed = {{0.5, 4.5}, {5.5, 10.0}};  ///< squeeze 1 inside, 0 outside
   std::vector<TimeWindow> triggered = {{1.5, 2.5}, {6.5, 7.5}};  ///< the trigger ramps to 1 and back inside
   double trigger_ramp_s = 0.25;  ///< the time the trigger takes from 0 to 1
-  std::string anchor_node = "world_T_anchor";  ///< fed when the graph has this TransformMatrix ValueInput leaf
-  Eigen::Matrix4d world_T_anchor = Eigen::Matrix4d::Identity();
 };
 
 class FigureEightController final : public XrStream {
@@ -114,8 +114,33 @@ class FigureEightController final : public XrStream {
  private:
   FigureEightControllerConfig config_;
   retarget::LeafInputId leaf_{};
-  std::optional<retarget::LeafInputId> anchor_leaf_;
   bool bound_ = false;
+};
+
+struct XrAnchorConfig {
+  std::string node = "world_T_anchor";  ///< fed when the graph has a TransformMatrix ValueInput leaf of this name
+  Eigen::Matrix4d world_T_anchor = Eigen::Matrix4d::Identity();  ///< the tracking frame in the world
+};
+
+/// Feeds a fixed world_T_anchor (see the file comment) to the graph's leaf input of node `config.node`, when the
+/// graph has one; a graph without it is fed nothing. Writing follows the stream's: a stream that writes the leaf
+/// itself (a frames file whose lines carry world_T_anchor) keeps its value, and a tick it leaves the leaf absent on
+/// gets the fixed transform.
+class XrAnchorFeeder {
+ public:
+  explicit XrAnchorFeeder(XrAnchorConfig config = {});
+
+  /// Finds the leaf. @throws std::exception if node `config.node` has a leaf input that is not a TransformMatrix.
+  void Bind(const retarget::Graph& graph);
+  /// Writes the transform into the leaf if it is bound and absent. Never allocates.
+  void Write(retarget::Graph& graph) const;
+  /// Whether Bind found the leaf.
+  bool bound() const { return leaf_.has_value(); }
+  const XrAnchorConfig& config() const { return config_; }
+
+ private:
+  XrAnchorConfig config_;
+  std::optional<retarget::LeafInputId> leaf_;
 };
 
 }  // namespace tb::loop

@@ -1,7 +1,8 @@
 // An XR controller drives the SO-101 follower through the clutch (scenes/pipelines/so101_xr_clutch.yaml): the
 // synthetic figure eight is tracked in task space, the command holds while the clutch is released and carries on
 // without a jump when it engages again, the trigger closes the gripper, and a stream whose leaf the graph lacks is
-// refused naming it.
+// refused naming it. The loop feeds world_T_anchor whatever the stream: the Franka stack pipeline, which requires
+// it, replays from a recording as it runs live.
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "sim/mujoco/model.h"
 #include "devices/mcap/xr_recorder.h"
 #include "devices/replay/xr_trace.h"
+#include "retarget/nodes/rotations.h"
 #include "tests/support/repo.h"
 #include "tests/support/scratch_dir.h"
 
@@ -32,6 +34,7 @@ using tb::testing::kSo101Scene;
 using tb::testing::Repo;
 
 constexpr const char* kClutchPipeline = "scenes/pipelines/so101_xr_clutch.yaml";
+constexpr const char* kFrankaPipeline = "scenes/pipelines/franka_stack_xr.yaml";
 constexpr double kRunS = 7.0;
 constexpr std::int64_t kTickNs = 10'000'000;  // 100 Hz
 // The figure eight moves at most 2 pi * 4 cm / 4 s ~ 6.3 cm/s ~ 0.63 mm per 10 ms tick (the x speed dominates); a
@@ -111,18 +114,21 @@ TEST(XrLoopTest, RunsAreDeterministic) {
   EXPECT_EQ(first.loop.recorder().follower(), second.loop.recorder().follower());
 }
 
+// The figure eight's right controller at every tick of kRunS, to MCAP in Isaac Teleop's controller layout.
+void RecordFigureEight(const std::string& path) {
+  FigureEightController live;
+  mcap::XrRecorder recorder(path);
+  for (std::int64_t t = 0; t <= static_cast<std::int64_t>(kRunS * 1e9); t += kTickNs) {
+    recorder.Write(live.Sample(t), devices::Side::kRight);
+  }
+  recorder.Close();
+}
+
 // The figure eight recorded to MCAP in Isaac Teleop's controller layout and replayed: the same run, bit for bit.
 TEST(XrLoopTest, ARecordedControllerReplaysAsTheLiveStream) {
   tb::testing::ScratchDir dir;
   const std::string path = (dir.path() / "figure8.mcap").string();
-  {
-    FigureEightController live;
-    mcap::XrRecorder recorder(path);
-    for (std::int64_t t = 0; t <= static_cast<std::int64_t>(kRunS * 1e9); t += kTickNs) {
-      recorder.Write(live.Sample(t), devices::Side::kRight);
-    }
-    recorder.Close();
-  }
+  RecordFigureEight(path);
   XrRun live;
   const sim::Model model = sim::Model::FromFile(Repo(kSo101Scene));
   retarget::Graph graph = pipeline::LoadPipelineFile(Repo(kClutchPipeline));
@@ -138,6 +144,92 @@ TEST(XrLoopTest, ARecordedControllerReplaysAsTheLiveStream) {
   EXPECT_THAT([&] { unread.Bind(joints); },
               ThrowsMessage<Error>(HasSubstr("xr:figure8.mcap: the pipeline reads none of the recorded XR devices "
                                              "[controller_right]")));
+}
+
+// The Franka stack pipeline (scenes/pipelines/franka_stack_xr.yaml, as tests/scenarios/franka_stack_xr.yaml runs
+// it) moves the controller by a required world_T_anchor ValueInput. The loop feeds it for any XR stream, so the
+// figure eight replayed from its recording drives the Panda exactly as the live figure eight does.
+TEST(XrLoopTest, TheFrankaStackReplaysFromARecordingAsTheLiveFigureEight) {
+  tb::testing::ScratchDir dir;
+  const std::string path = (dir.path() / "figure8.mcap").string();
+  RecordFigureEight(path);
+  ClosedLoopConfig config = XrRun::Config();
+  config.task.gripper_joint = "finger_joint1";
+  config.task.gripper_input = sim::GripperInput::kOpenSigned;  // GripperRetargeter: -1 closed
+  config.task.X_FL = {0.5, 0, 0.4, 0, 0, 0, 1};                 // the figure 0.5 m in front of the base, 0.4 m up
+  config.initial_pose = "home";
+  const sim::Model model = sim::Model::FromFile(Repo(tb::testing::kPandaScene));
+
+  retarget::Graph live_graph = pipeline::LoadPipelineFile(Repo(kFrankaPipeline));
+  FigureEightController live_stream;
+  ClosedLoop live(config, live_stream, live_graph, model);
+  live.Run();
+  retarget::Graph replay_graph = pipeline::LoadPipelineFile(Repo(kFrankaPipeline));
+  XrReplay replay_stream(devices::LoadXrTrace(path), "xr:" + path);
+  ClosedLoop replay(config, replay_stream, replay_graph, model);
+  replay.Run();
+  const scoring::RunScores scores = replay.ComputeScores();  // also fills the recorder's end-effector poses
+
+  EXPECT_EQ(live.stats().frames_to_graph, live.stats().ticks);
+  EXPECT_EQ(replay.stats().frames_to_graph, replay.stats().ticks);
+  EXPECT_EQ(replay.stats().ik_not_converged, 0);
+  ASSERT_TRUE(scores.ee.has_value());
+  const std::span<const Pose> target = replay.recorder().ee_target();
+  ASSERT_FALSE(target.empty());
+  // The command did follow the figure: it spans most of its 8 cm width.
+  double widest_mm = 0.0;
+  for (const Pose& pose : target) widest_mm = std::max(widest_mm, scoring::PositionErrorMm(target.front(), pose));
+  EXPECT_GT(widest_mm, 30.0);
+  EXPECT_EQ(replay.recorder().command(), live.recorder().command());
+  EXPECT_EQ(replay.recorder().follower(), live.recorder().follower());
+}
+
+// The anchor feeder on its own: the fixed transform moves a ControllerTransform's output, a leaf the stream already
+// fed keeps the stream's value, a graph without the leaf is fed nothing, and a leaf of the wrong type is refused.
+TEST(XrLoopTest, TheAnchorFeederFeedsTheFixedTransformWhereTheStreamDidNot) {
+  retarget::Graph graph = pipeline::ParsePipeline(R"(nodes:
+  - {id: controllers, kind: ControllersSource}
+  - {id: world_T_anchor, kind: ValueInput, config: {type: TransformMatrix}}
+  - id: moved
+    kind: ControllerTransform
+    inputs:
+      controller_right: [controllers, controller_right]
+      transform: [world_T_anchor, value]
+outputs: {right: [moved, controller_right]}
+)",
+                                                  "anchor.yaml");
+  XrAnchorConfig config;
+  config.world_T_anchor.topRightCorner<3, 1>() = Eigen::Vector3d(1.0, 0.0, 0.0);  // +1 m in x
+  XrAnchorFeeder feeder(config);
+  feeder.Bind(graph);
+  ASSERT_TRUE(feeder.bound());
+  FigureEightController stream;  // the grip at the tracking origin at t = 0
+  stream.Bind(graph);
+  const auto grip_x = [&](bool stream_feeds_anchor) {
+    stream.Write(0, graph);
+    if (stream_feeds_anchor) {
+      retarget::WriteTransform(Eigen::Matrix4d::Identity(),
+                               graph.leaf_input(graph.FindLeafInput("world_T_anchor", "value")).mutable_array<float>(0));
+    }
+    feeder.Write(graph);
+    graph.Compute({retarget::GraphTime{0, 0}, false, retarget::ExecutionState::kRunning});
+    return graph.output("right").array<float>(retarget::kControllerGripPosition)[0];
+  };
+  EXPECT_EQ(grip_x(false), 1.0f);
+  EXPECT_EQ(grip_x(true), 0.0f);
+
+  XrAnchorFeeder unused;
+  retarget::Graph clutch = pipeline::LoadPipelineFile(Repo(kClutchPipeline));
+  unused.Bind(clutch);
+  EXPECT_FALSE(unused.bound());
+
+  retarget::Graph wrong = pipeline::ParsePipeline(R"(nodes:
+  - {id: world_T_anchor, kind: ControllersSource}
+outputs: {right: [world_T_anchor, controller_right]}
+)",
+                                                  "wrong.yaml");
+  EXPECT_THAT([&] { unused.Bind(wrong); },
+              ThrowsMessage<Error>(HasSubstr("XR anchor: leaf 'world_T_anchor.deviceio_controller_left' is ")));
 }
 
 // Hands, head and pedals replay too: each recorded device into its source's leaf, every slot, on the recording's
