@@ -2,11 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <initializer_list>
 #include <limits>
-#include <span>
 #include <string_view>
-#include <tuple>
 
 #include "retarget/core/error.h"
 #include "retarget/graph/standard_groups.h"
@@ -92,13 +89,20 @@ std::array<double, 3> PedalStream::Pedals(double t_s) const {
           AxisAt(phases, ramp, t_s, [](const PedalPhase& p) { return p.rudder; })};
 }
 
+devices::PedalSample PedalStream::Sample(std::int64_t t_ns) const {
+  const std::array<double, 3> pedals = Pedals(static_cast<double>(t_ns) * 1e-9);
+  devices::PedalSample sample;
+  sample.present = true;
+  sample.timestamp = {t_ns, t_ns, t_ns};
+  sample.left_pedal = static_cast<float>(pedals[0]);
+  sample.right_pedal = static_cast<float>(pedals[1]);
+  sample.rudder = static_cast<float>(pedals[2]);
+  return sample;
+}
+
 bool PedalStream::Write(std::int64_t t_ns, retarget::Graph& graph) {
   TB_THROW_UNLESS(bound_, "PedalStream::Write(): Bind() first");
-  const std::array<double, 3> pedals = Pedals(static_cast<double>(t_ns) * 1e-9);
-  retarget::GroupBuffer& group = graph.leaf_input(leaf_);
-  group.set_float(retarget::kPedalLeftPedal, pedals[0]);
-  group.set_float(retarget::kPedalRightPedal, pedals[1]);
-  group.set_float(retarget::kPedalRudder, pedals[2]);
+  WritePedalGroup(Sample(t_ns), graph.leaf_input(leaf_));
   return true;
 }
 
@@ -130,34 +134,23 @@ std::array<double, 4> ThumbstickStream::Sticks(double t_s) const {
           AxisAt(phases, ramp, t_s, [](const ThumbstickPhase& p) { return p.right_y; })};
 }
 
+devices::ControllerSample ThumbstickStream::Sample(std::int64_t t_ns, devices::Side side) const {
+  const std::array<double, 4> sticks = Sticks(static_cast<double>(t_ns) * 1e-9);
+  const std::size_t x = side == devices::Side::kLeft ? 0 : 2;  // then y
+  devices::ControllerSample sample;
+  sample.present = true;
+  sample.timestamp = {t_ns, t_ns, t_ns};
+  sample.grip.valid = true;  // XrPose's defaults otherwise: the origin, the identity orientation
+  sample.aim.valid = true;
+  sample.thumbstick_x = static_cast<float>(sticks[x]);
+  sample.thumbstick_y = static_cast<float>(sticks[x + 1]);
+  return sample;
+}
+
 bool ThumbstickStream::Write(std::int64_t t_ns, retarget::Graph& graph) {
   TB_THROW_UNLESS(bound_, "ThumbstickStream::Write(): Bind() first");
-  using namespace retarget;  // NOLINT: the slot indices only
-  const std::array<double, 4> sticks = Sticks(static_cast<double>(t_ns) * 1e-9);
-  for (const auto& [leaf, x, y] : {std::tuple{left_, sticks[0], sticks[1]}, std::tuple{right_, sticks[2], sticks[3]}}) {
-    GroupBuffer& controller = graph.leaf_input(leaf);
-    // Every slot, every tick: the controllers are tracked (grip and aim valid) at the tracking origin with the
-    // identity orientation; only the thumbsticks move, no button is pressed.
-    for (const std::size_t position_slot : {kControllerGripPosition, kControllerAimPosition}) {
-      std::span<float> out = controller.mutable_array<float>(position_slot);
-      std::fill(out.begin(), out.end(), 0.0f);
-    }
-    for (const std::size_t rotation_slot : {kControllerGripOrientation, kControllerAimOrientation}) {
-      std::span<float> out = controller.mutable_array<float>(rotation_slot);
-      out[0] = 0.0f;  // x, y, z, w
-      out[1] = 0.0f;
-      out[2] = 0.0f;
-      out[3] = 1.0f;
-    }
-    controller.set_bool(kControllerGripIsValid, true);
-    controller.set_bool(kControllerAimIsValid, true);
-    for (const std::size_t slot : {kControllerPrimaryClick, kControllerSecondaryClick, kControllerThumbstickClick,
-                                   kControllerMenuClick, kControllerSqueezeValue, kControllerTriggerValue}) {
-      controller.set_float(slot, 0.0);
-    }
-    controller.set_float(kControllerThumbstickX, x);
-    controller.set_float(kControllerThumbstickY, y);
-  }
+  WriteControllerGroup(Sample(t_ns, devices::Side::kLeft), graph.leaf_input(left_));
+  WriteControllerGroup(Sample(t_ns, devices::Side::kRight), graph.leaf_input(right_));
   return true;
 }
 

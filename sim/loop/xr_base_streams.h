@@ -11,13 +11,15 @@
 // Both follow a schedule of phases; inside a phase every axis rises from 0 to its value over ramp_s, holds, and falls
 // back over ramp_s before the phase ends (a smoothstep, 3 f^2 - 2 f^3: no step in the input nor in its rate at
 // either end), and between phases everything rests at 0. Each phase holds long enough (2 s) for the base to settle
-// and be scored on the plateau. Deterministic, allocation-free per tick.
+// and be scored on the plateau. Deterministic, allocation-free per tick. Each tick is a device sample
+// (devices/xr_samples.h: float32, as a recorded one), written by the converters the replay uses (xr_stream.h).
 
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "devices/xr_samples.h"
 #include "retarget/graph/graph.h"
 #include "sim/loop/xr_stream.h"
 
@@ -61,6 +63,8 @@ class PedalStream final : public XrStream {
   void Restart() override {}
   bool Write(std::int64_t t_ns, retarget::Graph& graph) override;
 
+  /// The pedal's sample at sim time t_ns (what Write writes; a recorder can store it).
+  devices::PedalSample Sample(std::int64_t t_ns) const;
   /// The pedals at time t (s): [left, right, rudder], for tests.
   std::array<double, 3> Pedals(double t_s) const;
   const PedalStreamConfig& config() const { return config_; }
@@ -109,6 +113,9 @@ class ThumbstickStream final : public XrStream {
   void Restart() override {}
   bool Write(std::int64_t t_ns, retarget::Graph& graph) override;
 
+  /// One controller's sample at sim time t_ns (what Write writes; a recorder can store it): tracked, grip and aim
+  /// at the tracking origin with the identity orientation, no button pressed, its stick at Sticks().
+  devices::ControllerSample Sample(std::int64_t t_ns, devices::Side side) const;
   /// The sticks at time t (s): [left_x, left_y, right_x, right_y], for tests.
   std::array<double, 4> Sticks(double t_s) const;
   const ThumbstickStreamConfig& config() const { return config_; }

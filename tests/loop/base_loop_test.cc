@@ -2,7 +2,8 @@
 // (xr:pedals) through FootPedalRootCmdRetargeter and the synthetic thumbsticks (xr:thumbsticks) through
 // LocomotionRootCmdRetargeter. The command follows the retargeters' formulas, the base tracks it in its own frame
 // (after it has turned, too), a command is turned into the world by the base's yaw, bad set-ups are refused naming
-// what is missing, and runs are bit-identical.
+// what is missing, and runs are bit-identical. The streams' samples, recorded to MCAP and replayed, give the same
+// runs: the synthetic streams and the replay write the graph through the same converters.
 
 #include <algorithm>
 #include <cmath>
@@ -14,10 +15,13 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "devices/mcap/xr_recorder.h"
+#include "devices/replay/xr_trace.h"
 #include "retarget/core/error.h"
 #include "retarget/pipeline/pipeline_file.h"
 #include "sim/loop/closed_loop.h"
@@ -25,6 +29,7 @@
 #include "sim/mujoco/base_action.h"
 #include "sim/mujoco/model.h"
 #include "tests/support/repo.h"
+#include "tests/support/scratch_dir.h"
 
 namespace tb::loop {
 namespace {
@@ -321,6 +326,52 @@ TEST(BaseLoopTest, RunsAreDeterministic) {
   const Eigen::MatrixXd before = first.loop.base_recorder()->follower();
   first.loop.Run();
   EXPECT_EQ(first.loop.base_recorder()->follower(), before);
+}
+
+// Each stream's samples at every tick, recorded in Isaac Teleop's layouts and replayed (XrReplay): the base runs
+// as it does live, bit for bit, float32 samples included.
+TEST(BaseLoopTest, RecordedPedalsAndThumbsticksReplayAsTheLiveStreams) {
+  tb::testing::ScratchDir dir;
+  const std::string pedals_path = (dir.path() / "pedals.mcap").string();
+  const std::string sticks_path = (dir.path() / "thumbsticks.mcap").string();
+  {
+    const PedalStream pedals;
+    const ThumbstickStream sticks;
+    mcap::XrRecorder pedal_recorder(pedals_path);
+    mcap::XrRecorder stick_recorder(sticks_path);
+    for (std::size_t k = 0; k <= TickAt(kThumbstickRunS); ++k) {
+      const auto t_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(k) * kTickS * 1e9));
+      pedal_recorder.Write(pedals.Sample(t_ns));
+      stick_recorder.Write(sticks.Sample(t_ns, devices::Side::kLeft), devices::Side::kLeft);
+      stick_recorder.Write(sticks.Sample(t_ns, devices::Side::kRight), devices::Side::kRight);
+    }
+    pedal_recorder.Close();
+    stick_recorder.Close();
+  }
+  const auto replayed = [](const std::string& path, const char* pipeline, double duration_s) {
+    const sim::Model model = sim::Model::FromFile(Repo(kBaseScene));
+    retarget::Graph graph = pipeline::LoadPipelineFile(Repo(pipeline));
+    XrReplay replay(devices::LoadXrTrace(path), "xr:" + path);
+    ClosedLoop loop(PedalRun::Config(duration_s), replay, graph, model);
+    loop.Run();
+    return std::pair<Eigen::MatrixXd, Eigen::MatrixXd>{loop.base_recorder()->command(),
+                                                       loop.base_recorder()->follower()};
+  };
+  const PedalRun pedals(kPedalPipeline, kPedalRunS);
+  const auto [pedal_command, pedal_follower] = replayed(pedals_path, kPedalPipeline, kPedalRunS);
+  EXPECT_EQ(pedal_command, pedals.loop.base_recorder()->command());
+  EXPECT_EQ(pedal_follower, pedals.loop.base_recorder()->follower());
+  const ThumbstickRun sticks(kLocomotionPipeline, kThumbstickRunS);
+  const auto [stick_command, stick_follower] = replayed(sticks_path, kLocomotionPipeline, kThumbstickRunS);
+  EXPECT_EQ(stick_command, sticks.loop.base_recorder()->command());
+  EXPECT_EQ(stick_follower, sticks.loop.base_recorder()->follower());
+
+  // The samples are the schedules' values in float32.
+  const ThumbstickStream stream;
+  const devices::ControllerSample right = stream.Sample(6'000'000'000, devices::Side::kRight);  // the yaw plateau
+  EXPECT_EQ(right.thumbstick_x, static_cast<float>(stream.Sticks(6.0)[2]));
+  EXPECT_TRUE(right.grip.valid && right.aim.valid);
+  EXPECT_EQ(stream.Sample(6'000'000'000, devices::Side::kLeft).thumbstick_y, 0.0f);
 }
 
 TEST(BaseLoopTest, TheStreamsRefuseBadSchedules) {
