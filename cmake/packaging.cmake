@@ -33,15 +33,7 @@ set(CPACK_COMPONENT_RUNTIME_DESCRIPTION
 # Development: what the exported config (teleopbenchConfig.cmake) finds and the .pc files require, since the
 # static libraries need every dependency again at the embedder's link; and the runtime package of the same version,
 # whose scenes and URDFs (share/teleopbench) an embedder loads.
-set(tb_dev_depends "teleopbench (= ${PROJECT_VERSION})" libeigen3-dev liburdfdom-dev libtinyxml-dev libyaml-cpp-dev
-    nlohmann-json3-dev libflatbuffers-dev libmujoco-dev libstb-dev libavcodec-dev libavformat-dev libavutil-dev
-    libswscale-dev pkg-config)
-if(TB_CONFIG_WITH_ZSTD)  # set by cmake/install_libraries.cmake
-  list(APPEND tb_dev_depends libzstd-dev)
-endif()
-if(TB_CONFIG_WITH_LZ4)
-  list(APPEND tb_dev_depends liblz4-dev)
-endif()
+set(tb_dev_depends "teleopbench (= ${PROJECT_VERSION})" pkg-config ${TB_DEV_DEB_DEPENDS})  # install_libraries.cmake
 list(JOIN tb_dev_depends ", " CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME teleopbench-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
