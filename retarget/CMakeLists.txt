@@ -10,6 +10,7 @@ tb_configure_target(tb_core)
 
 # tb::retarget -- the typed graph (types, buffers, nodes, builder, parameters) and the built-in nodes.
 add_library(tb_retarget
+  dexhand/hand_frames.cc
   dexhand/hand_kinematics.cc
   dexhand/optimizer.cc
   dexhand/retargeting_config.cc
@@ -21,6 +22,7 @@ add_library(tb_retarget
   graph/parameter_state.cc
   graph/standard_groups.cc
   graph/tensor_types.cc
+  nodes/dex_hand_retargeter.cc
   nodes/gripper_retargeter.cc
   nodes/joint_state_retargeter.cc
   nodes/joint_state_source.cc
@@ -48,6 +50,7 @@ tb_configure_target(tb_retarget)
 # tb::pipeline -- declarative pipeline files (YAML or JSON) and the JSON-lines frame format of `teleopbench retarget`.
 add_library(tb_pipeline
   pipeline/config_reader.cc
+  pipeline/dex_hand_kinds.cc
   pipeline/frames_reader.cc
   pipeline/frames_writer.cc
   pipeline/node_registry.cc

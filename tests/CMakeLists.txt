@@ -16,6 +16,7 @@ tb_add_test(retarget_tests
   SOURCES
     retarget/atomic_file_test.cc
     retarget/dex_config_test.cc
+    retarget/dex_hand_retargeter_test.cc
     retarget/dex_kinematics_test.cc
     retarget/dex_optimizer_test.cc
     retarget/graph_test.cc
@@ -36,11 +37,12 @@ tb_add_test(retarget_tests
 
 # Its own executable: it links the allocation counter, which replaces operator new.
 tb_add_test(allocation_tests
-  SOURCES retarget/allocation_test.cc
+  SOURCES retarget/allocation_test.cc retarget/dex_allocation_test.cc
   LIBS tb::retarget tb_allocation_counter)
 
 tb_add_test(pipeline_tests
   SOURCES
+    pipeline/dex_hand_kinds_test.cc
     pipeline/frames_jsonl_test.cc
     pipeline/parameter_file_test.cc
     pipeline/pipeline_file_test.cc
@@ -89,6 +91,9 @@ set_tests_properties(realtime PROPERTIES LABELS "cli;devices")
 # The XR kinds through `retarget`, and XR runs of the loop (synthetic, frames file, MCAP recording).
 add_test(NAME xr_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/xr_cli_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(xr_cli PROPERTIES LABELS cli)
+# DexHandRetargeter through `retarget`: the bundled LEAP Hand pipeline on an OpenXR hand, with upstream's numbers.
+add_test(NAME dex_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/dex_cli_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(dex_cli PROPERTIES LABELS cli)
 add_test(NAME gripper_units
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gripper_units_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(gripper_units PROPERTIES LABELS cli)

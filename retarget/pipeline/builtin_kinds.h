@@ -15,4 +15,7 @@ void RegisterXrCommandKinds(NodeRegistry& registry);
 /// The XR sources and transforms, Se3AbsRetargeter, Se3RelRetargeter and SO101ClutchRetargeter (xr_pose_kinds.cc).
 void RegisterXrPoseKinds(NodeRegistry& registry);
 
+/// DexHandRetargeter and DexBiManualRetargeter (dex_hand_kinds.cc).
+void RegisterDexHandKinds(NodeRegistry& registry);
+
 }  // namespace tb::pipeline::internal

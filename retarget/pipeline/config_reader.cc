@@ -311,6 +311,17 @@ std::optional<std::vector<std::pair<std::string, double>>> ConfigReader::GetOpti
   return impl_->Map<double>(*entry, "a finite number", ParseNumber);
 }
 
+ConfigReader ConfigReader::GetObject(std::string_view key) {
+  const Entry& entry = impl_->Require(key, "a mapping");
+  if (!entry.value.IsMap()) impl_->FailValue(entry, entry.value, "a mapping");
+  auto impl = std::make_unique<Impl>();
+  impl->where = impl_->where;
+  impl->state = MakeConfigState(entry.value, LineOf(entry.value, LineOf(entry.key_node, impl_->state->line)),
+                                internal::Concat(impl_->Name(key), "."), impl_->where);
+  impl_->state->children.push_back(impl->state);
+  return ConfigReader(std::move(impl));
+}
+
 std::vector<ConfigReader> ConfigReader::GetObjectList(std::string_view key) {
   const Entry& entry = impl_->Require(key, "a list of mappings");
   if (!entry.value.IsSequence()) impl_->FailValue(entry, entry.value, "a list of mappings");

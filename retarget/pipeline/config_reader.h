@@ -72,6 +72,10 @@ class ConfigReader {
   std::vector<std::pair<std::string, double>> GetDoubleMap(std::string_view key);
   std::optional<std::vector<std::pair<std::string, double>>> GetOptionalDoubleMap(std::string_view key);
 
+  /// A mapping, read with its own ConfigReader (keys named `<key>.<sub key>` in messages). The loader checks its
+  /// unknown keys, as for the top-level mapping.
+  ConfigReader GetObject(std::string_view key);
+
   /// A list of mappings, each read with its own ConfigReader (keys named `<key>[i].<sub key>` in messages).
   /// The loader checks the unknown keys of each element, as for the top-level mapping.
   std::vector<ConfigReader> GetObjectList(std::string_view key);

@@ -187,6 +187,7 @@ void RegisterBuiltInKinds(NodeRegistry& registry) {
   registry.Register(std::string(retarget::JointLeadCompensator::kKind), &MakeJointLeadCompensator);
   internal::RegisterXrPoseKinds(registry);
   internal::RegisterXrCommandKinds(registry);
+  internal::RegisterDexHandKinds(registry);
 }
 
 }  // namespace tb::pipeline

@@ -351,7 +351,7 @@ TEST(PipelineFileTest, ValueInputConfigs) {
 TEST(PipelineFileTest, UnknownKind) {
   ExpectPipelineError("nodes:\n  - id: x\n    kind: Foo\noutputs: {a: [x, y]}\n",
                       "pipe.yaml:3: node 'x': unknown kind 'Foo'; the kinds are [ControllerTransform, "
-                      "ControllersSource, EePoseRateLimiter, FootPedalRootCmdRetargeter, ");
+                      "ControllersSource, DexBiManualRetargeter, DexHandRetargeter, EePoseRateLimiter, ");
 }
 
 TEST(PipelineFileTest, NodeEntryErrors) {
@@ -525,7 +525,8 @@ TEST(NodeRegistryTest, FactoryMustUseTheId) {
 
 TEST(NodeRegistryTest, GlobalHasTheBuiltInKinds) {
   EXPECT_THAT(NodeRegistry::Global().Kinds(),
-              testing::ElementsAre("ControllerTransform", "ControllersSource", "EePoseRateLimiter",
+              testing::ElementsAre("ControllerTransform", "ControllersSource", "DexBiManualRetargeter",
+                                   "DexHandRetargeter", "EePoseRateLimiter",
                                    "FootPedalRootCmdRetargeter", "FullBodySource", "Generic3AxisPedalSource",
                                    "GripperRetargeter", "HandTransform", "HandsSource", "HeadSource", "HeadTransform",
                                    "JointLeadCompensator", "JointRateLimiter", "JointStateRetargeter",
