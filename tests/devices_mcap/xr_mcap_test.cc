@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <map>
 #include <random>
 #include <span>
@@ -242,6 +243,54 @@ TEST(XrCodecTest, AbsentSamplesKeepOnlyTheirTimestamp) {
   const PedalSample absent_pedal = make.Absent<PedalSample>(kStartNs);
   mcap::DecodePedalRecord(encoder.Encode(absent_pedal), pedal);
   EXPECT_EQ(pedal, absent_pedal);
+}
+
+// xr_record_fuzz's seeds (tests/fuzz/seeds/xr_record_fuzz/): one small record of each type, and an inactive one of
+// two, written by this encoder. Each must decode to its sample, so that the fuzzer starts inside every decoder, and
+// fit the target's -max_len (scripts/fuzz.sh). After a schema change, write them again with
+//   TB_WRITE_XR_FUZZ_SEEDS=1 <build>/tests/devices_mcap/xr_mcap_tests --gtest_filter='*FuzzSeeds*'
+constexpr std::size_t kFuzzMaxLen = 2048;
+
+template <typename Sample, typename Decode>
+void ExpectSeed(const std::string& name, const Sample& sample, Decode decode) {
+  const std::string path = std::string(TB_SOURCE_DIR) + "/tests/fuzz/seeds/xr_record_fuzz/" + name;
+  if (std::getenv("TB_WRITE_XR_FUZZ_SEEDS") != nullptr) {
+    mcap::XrEncoder encoder;
+    const std::span<const std::uint8_t> record = encoder.Encode(sample);
+    WriteBytes(path, {record.begin(), record.end()});
+  }
+  const std::vector<std::uint8_t> bytes = ReadBytes(path);
+  ASSERT_FALSE(bytes.empty()) << path << " is missing or empty";
+  EXPECT_LE(bytes.size(), kFuzzMaxLen) << path;
+  Sample decoded;
+  decode(bytes, decoded);
+  EXPECT_EQ(decoded, sample) << path;
+}
+
+TEST(XrCodecTest, TheFuzzSeedsAreRecordsOfEveryType) {
+  const XrTimestamp stamp = {1'000'000'000, 999'990'000, 42};
+  HeadSample head{.present = true, .timestamp = stamp, .pose = {{0.f, 1.6f, 0.f}, {0.f, 0.f, 0.f, 1.f}, true},
+                  .is_tracked = true};
+  ExpectSeed("head.bin", head, mcap::DecodeHeadRecord);
+  ExpectSeed("head_inactive.bin", HeadSample{.timestamp = stamp}, mcap::DecodeHeadRecord);
+
+  HandSample hand{.present = true, .timestamp = stamp};
+  for (std::size_t j = 0; j < kHandJointCount; ++j) {
+    hand.joints[j].pose = {{0.01f * static_cast<float>(j), 0.02f, 0.3f}, {0.f, 0.f, 0.f, 1.f}, j % 2 == 0};
+    hand.joints[j].radius = 0.008f;
+  }
+  ExpectSeed("hand_right.bin", hand, mcap::DecodeHandRecord);
+
+  const XrPose grip = {{0.1f, -0.2f, 0.3f}, {0.f, 0.0871557f, 0.f, 0.9961947f}, true};
+  const ControllerSample controller{.present = true, .timestamp = stamp, .grip = grip, .aim = grip, .trigger = 0.5f,
+                                    .squeeze = 1.f, .thumbstick_x = -0.25f, .thumbstick_y = 0.75f,
+                                    .primary_click = true, .menu_click = true};
+  ExpectSeed("controller_right.bin", controller, mcap::DecodeControllerRecord);
+  ExpectSeed("controller_inactive.bin", ControllerSample{.timestamp = stamp}, mcap::DecodeControllerRecord);
+
+  const PedalSample pedal{.present = true, .timestamp = stamp, .left_pedal = 0.25f, .right_pedal = 0.5f,
+                          .rudder = -0.75f};
+  ExpectSeed("pedals.bin", pedal, mcap::DecodePedalRecord);
 }
 
 TEST(XrCodecTest, CorruptMessagesAreClearErrors) {

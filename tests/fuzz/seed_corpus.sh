@@ -8,8 +8,11 @@
 #   csv_trace_fuzz      every *.csv of the repository (recordings/), first 50 lines
 #   calibration_fuzz    every *calib*.json of the repository, and tests/fuzz/seeds/calibration_fuzz/ (LeRobot's
 #                       layout; the repository holds no calibration file of its own)
+#   xr_record_fuzz      tests/fuzz/seeds/xr_record_fuzz/: one small record of each XR type (and inactive ones), written
+#                       by the real encoder and checked to decode by xr_mcap_tests (XrCodecTest.TheFuzzSeeds...),
+#                       which also writes them again: TB_WRITE_XR_FUZZ_SEEDS=1 .../xr_mcap_tests --gtest_filter=*FuzzSeeds*
 #   every target        tests/fuzz/seeds/<target>/: hand-made seeds and the inputs of fixed findings
-# The binary targets (feetech_parser_fuzz, mcap_reader_fuzz) start from an empty corpus.
+# The other binary targets (feetech_parser_fuzz, mcap_reader_fuzz) start from an empty corpus.
 set -euo pipefail
 root="$1"
 corpus="$2"
