@@ -12,8 +12,8 @@
 # The packages are made from the Release build; a sanitized build exits 77 (skipped).
 #
 #   bash tests/install/deb_package_test.sh <build dir> <source dir> <c++ compiler> <version> <sanitized: 0|1>
-set -euo pipefail
-
+# shellcheck source-path=SCRIPTDIR source=../support/cli_test_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" package_deb
 build=$1
 source=$2
 cxx=$3
@@ -24,23 +24,12 @@ if [[ $sanitized == 1 ]]; then
   echo "package_deb: SKIP: this is a sanitized build; the .deb is made and tested from the Release build (build/)"
   exit 77
 fi
-command -v dpkg-shlibdeps >/dev/null ||
-  { echo "package_deb: FAIL: dpkg-shlibdeps not found (CPack needs it for Depends: apt-get install dpkg-dev)" >&2; exit 1; }
+command -v dpkg-shlibdeps >/dev/null || fail "dpkg-shlibdeps not found (CPack needs it for Depends: apt-get install dpkg-dev)"
 
-work=$(mktemp -d)
+# Whatever happens, packages this test installed are removed again.
 installed_by_us=0
-cleanup() {
-  if [[ $installed_by_us == 1 ]]; then
-    dpkg -r teleopbench-dev teleopbench >"$work/remove.log" 2>&1 || echo "package_deb: dpkg -r failed: $(cat "$work/remove.log")" >&2
-  fi
-  rm -rf "$work"
-}
-trap cleanup EXIT
-
-fail() {
-  echo "package_deb: FAIL: $*" >&2
-  exit 1
-}
+# shellcheck disable=SC2016  # expanded when the test exits, not now
+on_exit 'if [[ $installed_by_us == 1 ]]; then dpkg -r teleopbench-dev teleopbench >/dev/null 2>&1 || echo "package_deb: dpkg -r failed" >&2; fi'
 
 # 1. Build the packages.
 cpack --config "$build/CPackConfig.cmake" -G DEB -B "$work/cpack" >"$work/cpack.log" 2>&1 ||
@@ -105,7 +94,8 @@ share=$root/usr/share/teleopbench
 
 # 5. Run the packaged binary.
 [[ $("$bin" --version) == "teleopbench $version" ]] || fail "--version printed '$("$bin" --version)'"
-mkdir "$work/empty" && cd "$work/empty"
+mkdir "$work/empty"
+cd "$work/empty"
 # The default run (video and plots on): it needs the OSMesa and gnuplot dependencies declared by hand.
 env -u TELEOPBENCH_DATA_DIR "$bin" run --duration 0.5 >"$work/run.out" 2>"$work/run.err" ||
   fail "the packaged teleopbench run failed: $(cat "$work/run.err")"

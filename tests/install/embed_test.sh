@@ -9,18 +9,11 @@
 #      follower program through `pkg-config ... teleopbench`, and runs both.
 #
 #   bash tests/install/embed_test.sh <build dir> <source dir> <c++ compiler>
-set -euo pipefail
-
+# shellcheck source-path=SCRIPTDIR source=../support/cli_test_lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" install_embed
 build=$1
 source=$2
 cxx=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-
-fail() {
-  echo "install_embed: FAIL: $*" >&2
-  exit 1
-}
 
 prefix=$work/prefix
 cmake --install "$build" --prefix "$prefix" >"$work/install.log" || fail "cmake --install: $(tail -3 "$work/install.log")"
