@@ -1,6 +1,6 @@
-# A program that embeds teleopbench, built only against an installed tree: tests/install/package_test.sh configures
-# it with CMAKE_PREFIX_PATH=<install prefix> (and, from the .deb, with nothing: /usr). It is the README's
-# "Install and embed" example. C++20 comes from the imported targets (cxx_std_20), not from this file.
+# A program that embeds teleopbench, built only against an installed tree: tests/install/embed_test.sh configures
+# it with CMAKE_PREFIX_PATH=<install prefix>, and deb_package_test.sh with nothing (the .deb's /usr). It is the
+# README's "Install and embed" example. C++20 comes from the imported targets (cxx_std_20), not from this file.
 cmake_minimum_required(VERSION 3.20)
 project(teleopbench_consumer LANGUAGES CXX)
 
