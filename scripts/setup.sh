@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # build tools
   cmake ninja-build g++ clang pkg-config git
+  # packaging: cpack -G DEB runs dpkg-shlibdeps (tests/install/deb_package_test.sh)
+  dpkg-dev
   # core libraries
   libeigen3-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev liburdfdom-dev
   # teleopbench tune: NLopt's optimisers (BOBYQA, Nelder-Mead, CRS2, MLSL)
