@@ -158,7 +158,8 @@ void Optimizer::SetReference(const Eigen::Ref<const ReferenceRows>& reference,
   TB_THROW_UNLESS(reference.rows() == reference_.rows(), "dex::Optimizer: the reference has ", reference.rows(),
                   " rows; this ", ToString(type_), " optimiser expects ", reference_.rows());
   TB_THROW_UNLESS(fixed.size() == fixed_.size(), "dex::Optimizer: ", fixed.size(), " fixed joint values given; '",
-                  kinematics_.model().source(), "' has ", fixed_.size(), " joints that are neither optimised nor mimic");
+                  kinematics_.model().source(), "' has ", fixed_.size(),
+                  " joints that are neither optimised nor mimic");
   TB_THROW_UNLESS(x_prev.size() == x_prev_.size(), "dex::Optimizer: x has ", x_prev.size(), " values, expected ",
                   x_prev_.size(), " (one per target joint)");
   reference_ = reference.unaryExpr(&AsFloat32);  // upstream's SeqRetargeting passes float32
@@ -258,7 +259,8 @@ double VectorOptimizer::Loss(const Eigen::Ref<const Eigen::Matrix<double, Eigen:
   for (std::size_t i = 0; i < task_rows_.size(); ++i) {
     const auto task = static_cast<Eigen::Index>(task_rows_[i]);
     const auto origin = static_cast<Eigen::Index>(origin_rows_[i]);
-    const Eigen::RowVector3d r = positions.row(task) - positions.row(origin) - target_.row(static_cast<Eigen::Index>(i));
+    const auto row = static_cast<Eigen::Index>(i);
+    const Eigen::RowVector3d r = positions.row(task) - positions.row(origin) - target_.row(row);
     const double d = r.norm();
     f += SmoothL1(d, huber_delta());
     if (dfdp != nullptr && d > 0.0) {  // d|r|/dr at r = 0 is 0, torch's convention
@@ -358,7 +360,9 @@ void DexPilotOptimizer::PrepareReference(const Eigen::Ref<const ReferenceRows>& 
       target_.row(row) = (reference.row(row) / (d + 1e-6) * length).unaryExpr(&AsFloat32);
       weights_[row] = thumb ? kDexPilotThumbPairWeight : kDexPilotOtherPairWeight;
     } else {
-      for (Eigen::Index c = 0; c < 3; ++c) target_(row, c) = static_cast<double>(s * static_cast<float>(reference(row, c)));
+      for (Eigen::Index c = 0; c < 3; ++c) {
+        target_(row, c) = static_cast<double>(s * static_cast<float>(reference(row, c)));
+      }
       weights_[row] = is_pair ? 1.0 : wrist_weight;
     }
   }

@@ -205,7 +205,9 @@ void DexHandRetargeter::ComputeHand(const GroupBuffer& hand, GroupBuffer& joints
     return;
   }
   const Eigen::VectorXd& q = retargeting_.output();
-  for (std::size_t i = 0; i < output_dofs_.size(); ++i) joints.set_float(i, q[static_cast<Eigen::Index>(output_dofs_[i])]);
+  for (std::size_t i = 0; i < output_dofs_.size(); ++i) {
+    joints.set_float(i, q[static_cast<Eigen::Index>(output_dofs_[i])]);
+  }
 }
 
 void DexHandRetargeter::Compute(const NodeInputs& inputs, NodeOutputs& outputs, const ComputeContext& context) {

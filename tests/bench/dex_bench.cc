@@ -89,7 +89,8 @@ void WriteHand(GroupBuffer& hand, const Eigen::Matrix<double, dex::kNumKeypoints
   }
   for (std::size_t i = 0; i < dex::kNumKeypoints; ++i) {
     const Eigen::Vector3d p = T * k.row(static_cast<Eigen::Index>(i)).transpose();
-    for (int c = 0; c < 3; ++c) positions[3 * dex::kOpenXrJointOfKeypoint[i] + static_cast<std::size_t>(c)] = static_cast<float>(p[c]);
+    const std::size_t joint = dex::kOpenXrJointOfKeypoint[i];
+    for (int c = 0; c < 3; ++c) positions[3 * joint + static_cast<std::size_t>(c)] = static_cast<float>(p[c]);
   }
 }
 
