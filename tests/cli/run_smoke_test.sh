@@ -113,8 +113,11 @@ grep -qF "gnuplot exited with 1: line 1: fake gnuplot refuses" "$work/fake.err" 
   fail "a failing gnuplot: $(head -c 300 "$work/fake.err")"
 [[ -f $work/plots/plot_summary.png ]] || fail "a failing gnuplot lost the previous run's outputs"
 
-# The events column marks the ticks with faults: a device dropout run has dropped-sample ticks (bit 1).
-"$bin" run --duration 2 --device-dropout 0.2 --out "$work/events" >/dev/null 2>&1 || fail "--device-dropout failed"
+# The events column marks the ticks with faults: a device dropout run has dropped-sample ticks (bit 1). Without the
+# default scenario's video and plots: this checks the events column only, and under ASan LeakSanitizer's exit-time
+# tracer sometimes crashes ("Tracer caught signal 11") among the llvmpipe threads a capture leaves.
+"$bin" run --duration 2 --device-dropout 0.2 --video=false --plots=false --out "$work/events" >/dev/null \
+  2>"$work/events.err" || fail "--device-dropout failed: $(tail -n 5 "$work/events.err")"
 awk -F, 'NR > 1 && $NF % 2 == 1 { n++ } END { exit !(n > 0) }' "$work/events/timeseries.csv" ||
   fail "no tick is marked with a dropped sample"
 
