@@ -112,6 +112,7 @@ tb_add_fuzzer(calibration_fuzz
     ${PROJECT_SOURCE_DIR}/devices/feetech/calibration.cc
     ${PROJECT_SOURCE_DIR}/devices/feetech/bus.cc
     ${PROJECT_SOURCE_DIR}/devices/feetech/serial_port.cc
+    ${PROJECT_SOURCE_DIR}/devices/feetech/serial_speed.cc
     ${PROJECT_SOURCE_DIR}/devices/feetech/protocol.cc
     ${tb_fuzz_core_sources}
   LIBS nlohmann_json::nlohmann_json)
@@ -127,7 +128,7 @@ target_compile_features(tb_fuzz_pipeline PUBLIC cxx_std_20)
 target_compile_options(tb_fuzz_pipeline PRIVATE -fsanitize=fuzzer-no-link,address,undefined -g -O1)
 target_link_libraries(tb_fuzz_pipeline
   PUBLIC Eigen3::Eigen
-  PRIVATE tb_warnings yaml-cpp nlohmann_json::nlohmann_json urdfdom::urdfdom_model)
+  PRIVATE tb_warnings yaml-cpp nlohmann_json::nlohmann_json urdfdom::urdfdom_model NLopt::nlopt)
 
 # A JSON-lines frame stream against one fixed graph (the example SO-101 mirror, an ee_pose branch, every slot kind).
 tb_add_fuzzer(frames_reader_fuzz
