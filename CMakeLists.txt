@@ -6,9 +6,12 @@ option(TB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TB_BUILD_BENCHMARKS "Build teleopbench_bench (Google Benchmark)" ON)
 option(TB_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(TB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-# The Python module (python/, issue 13). OFF by default for now, and when OFF nothing looks for pybind11 or Python;
-# the next step turns it ON when pybind11 and python3-dev are found, together with scripts/setup.sh installing them.
-option(TB_BUILD_PYTHON "Build the teleopbench Python module (needs pybind11-dev, python3-dev, python3-numpy)" OFF)
+# The Python module (python/, issue 13): AUTO, the default, builds it when Python 3 with NumPy and pybind11 are found
+# (Debian: pybind11-dev, python3-dev, python3-numpy; scripts/setup.sh installs them), ON requires them, and OFF looks
+# for none of them. cmake/python.cmake does the looking.
+set(TB_BUILD_PYTHON AUTO CACHE STRING
+    "Build the teleopbench Python module: AUTO (when pybind11-dev, python3-dev and python3-numpy are found), ON, OFF")
+set_property(CACHE TB_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -53,8 +56,10 @@ endfunction()
 # embedding are Development (cmake/install_libraries.cmake). Both are installed by `cmake --install`.
 set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME Runtime)
 
-if(TB_BUILD_PYTHON)
+include(cmake/python.cmake)  # sets TB_PYTHON_MODULE
+if(TB_PYTHON_MODULE)
   # The module is a shared object that links the static engine libraries, so they must be position-independent.
+  # Only then: a build without the module keeps the executables' objects as they were (PIE, not PIC).
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
@@ -62,7 +67,7 @@ add_subdirectory(retarget)
 add_subdirectory(devices)
 add_subdirectory(sim)
 
-if(TB_BUILD_PYTHON)
+if(TB_PYTHON_MODULE)
   add_subdirectory(python)
 endif()
 

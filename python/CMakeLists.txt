@@ -1,10 +1,7 @@
-# The teleopbench Python module (issue 13): Isaac Teleop's retargeting graph API on the C++ engine. Built only with
-# -DTB_BUILD_PYTHON=ON (see the root CMakeLists.txt); importable from the build tree with
-#   PYTHONPATH=<build>/python python3 -c 'import teleopbench'
-# Debian's python3 is the one with python3-numpy: with pyenv or a venv first on PATH, configure with
-# -DPython_EXECUTABLE=/usr/bin/python3.
-find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
-find_package(pybind11 2.6 CONFIG REQUIRED)
+# The teleopbench Python module (issue 13): Isaac Teleop's retargeting graph API on the C++ engine. Built when
+# cmake/python.cmake found Python (Debian's /usr/bin/python3 unless -DPython_EXECUTABLE says otherwise), NumPy and
+# pybind11 (TB_BUILD_PYTHON, the top CMakeLists.txt); importable from the build tree with
+#   PYTHONPATH=<build>/python /usr/bin/python3 -c 'import teleopbench'
 
 pybind11_add_module(teleopbench_python module.cc values.cc)
 # The CLI owns the target name teleopbench; the module file is still teleopbench.<abi>.so.

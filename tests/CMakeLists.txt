@@ -124,7 +124,7 @@ add_subdirectory(scoring)
 add_subdirectory(devices_mcap)
 
 # The Python module's tests (tests/python), with Debian's python3 unittest, only when the module is built.
-if(TB_BUILD_PYTHON)
+if(TB_PYTHON_MODULE)
   foreach(example so101_joint_pipeline franka_stack_pipeline)
     add_test(NAME python_${example}
              COMMAND ${TB_PYTHON_EXECUTABLE} -m unittest -v ${example}_test
