@@ -24,6 +24,8 @@ packages=(
   libmujoco-samples
   # recording and replay: MCAP chunk compression and the FlatBuffers joint-state schema
   libzstd-dev liblz4-dev flatbuffers-compiler flatbuffers-compiler-dev libflatbuffers-dev
+  # the teleopbench Python module (python/, built when these are found) and its tests, for Debian's /usr/bin/python3
+  pybind11-dev python3-dev python3-numpy
   # tests and benchmarks; libclang-rt-14-dev gives clang's sanitizer and fuzzer runtimes
   libgtest-dev libgmock-dev libbenchmark-dev libclang-rt-14-dev
 )
