@@ -123,13 +123,18 @@ add_subdirectory(render)
 add_subdirectory(scoring)
 add_subdirectory(devices_mcap)
 
-# The Python module's tests (tests/python), with Debian's python3 unittest, only when the module is built.
+# The Python module's tests: every tests/python/*_test.py is the test python_<name without _test> (label python),
+# run with Debian's python3 unittest (the interpreter the module was built for), only when the module is built. A new
+# test file needs no edit here: CONFIGURE_DEPENDS makes the build re-run the glob.
 if(TB_PYTHON_MODULE)
-  foreach(example so101_joint_pipeline franka_stack_pipeline)
-    add_test(NAME python_${example}
-             COMMAND ${TB_PYTHON_EXECUTABLE} -m unittest -v ${example}_test
+  file(GLOB tb_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/*_test.py)
+  foreach(test_file IN LISTS tb_python_tests)
+    get_filename_component(test_module ${test_file} NAME_WE)
+    string(REGEX REPLACE "_test$" "" test_name ${test_module})
+    add_test(NAME python_${test_name}
+             COMMAND ${TB_PYTHON_EXECUTABLE} -m unittest -v ${test_module}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
-    set_tests_properties(python_${example} PROPERTIES
+    set_tests_properties(python_${test_name} PROPERTIES
                          ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:teleopbench_python>;TB_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
                          LABELS python)
   endforeach()
