@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string_view>
+#include <utility>
 
 #include "devices/mcap/joint_state_codec.h"
 #include "devices/mcap/joint_state_recorder.h"
@@ -52,7 +53,7 @@ const mcap::McapChannel& ChooseChannel(const mcap::McapReader& reader, const std
 
 }  // namespace
 
-JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& options) {
+McapJointStates ReadMcapJointStates(const std::string& path, const McapTraceOptions& options) {
   const mcap::McapReader reader = mcap::McapReader::Open(path, {.allow_recovery = !options.strict});
   const mcap::McapChannel& channel = ChooseChannel(reader, path, options);
   const mcap::McapSchema* schema = reader.FindSchema(channel.schema_id);
@@ -65,7 +66,9 @@ JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& option
                     "' topic '", channel.topic, "' says its positions are in '", value, "'; expected '",
                     mcap::kPositionUnitRadians, "' (", mcap::kPositionUnitKey, ")");
   }
-  JointTrace trace;
+  McapJointStates states;
+  states.topic = channel.topic;
+  JointTrace& trace = states.trace;
   for (const mcap::McapMessage& message : reader.messages()) {
     if (message.channel_id != channel.id) continue;
     JointStateFrame frame;
@@ -79,12 +82,18 @@ JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& option
                     "LoadMcapTrace(): '", path, "' topic '", channel.topic, "': sample times do not increase at ",
                     frame.sample_time_ns, " ns");
     trace.frames.push_back(std::move(frame));
+    states.log_time_ns.push_back(static_cast<std::int64_t>(message.log_time));
   }
   if (reader.recovered()) {
     trace.recovery_note = internal::Concat("'", path, "' was cut short: ", reader.recovery_note(), "; topic '",
                                            channel.topic, "' keeps ", trace.frames.size(), " frames");
   }
-  return trace;
+  return states;
+}
+
+JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& options) {
+  McapJointStates states = ReadMcapJointStates(path, options);
+  return std::move(states.trace);
 }
 
 void SaveMcapTrace(const JointTrace& trace, const std::string& path, const McapTraceWriteOptions& options) {

@@ -23,9 +23,20 @@ struct McapTraceOptions {
   bool strict = false;
 };
 
-/// Loads the joint states of one topic of an MCAP file, recovering a truncated file up to its last chunk unless
-/// options.strict (JointTrace::recovery_note then says where it ends and how many frames were kept).
+/// One joint-state topic of an MCAP file as read: the trace, and what a trace leaves out.
+struct McapJointStates {
+  std::string topic;                      ///< the topic read (chosen as McapTraceOptions::topic says)
+  JointTrace trace;
+  std::vector<std::int64_t> log_time_ns;  ///< each frame's MCAP log time (the writer's clock), one per frame
+};
+
+/// Reads the joint states of one topic of an MCAP file, recovering a truncated file up to its last chunk unless
+/// options.strict (JointTrace::recovery_note then says where it ends and how many frames were kept). Messages of an
+/// inactive device (a record without data) are skipped, as the replay skips them.
 /// @throws std::exception naming the file on a read error, a missing or ambiguous topic, or a bad message.
+McapJointStates ReadMcapJointStates(const std::string& path, const McapTraceOptions& options = {});
+
+/// ReadMcapJointStates' trace.
 JointTrace LoadMcapTrace(const std::string& path, const McapTraceOptions& options = {});
 
 struct McapTraceWriteOptions {
