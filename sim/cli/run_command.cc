@@ -174,10 +174,9 @@ void AddFaultOptions(CLI::App* command, const std::string& prefix, loop::FaultCo
   command->add_option("--" + prefix + "-flip", faults.sign_flips, "JOINT: invert its sign " + where + " (repeatable)");
 }
 
-}  // namespace
-
-void AddRunCommand(CLI::App& app) {
-  auto options = std::make_shared<RunOptions>();
+// The `run` subcommand with every flag, bound to `options` (the CLI's, or a library call's: ParseRunArguments).
+CLI::App* AddRunOptions(CLI::App& app, RunOptions& target) {
+  RunOptions* options = &target;
   CLI::App* command = app.add_subcommand(
       "run", "Run the closed loop: a leader stream -> pipeline -> MuJoCo follower, scored into report.json");
   command->add_option("scenario", options->scenario,
@@ -303,18 +302,59 @@ void AddRunCommand(CLI::App& app) {
   command->add_option("--gl", options->gl, "GL backend: osmesa or egl")->capture_default_str();
   command->add_flag("--no-hud", options->no_hud, "Capture without the HUD (time, joint errors, events)");
   command->add_flag("--no-ghost", options->no_ghost, "Capture without the ghost leader");
+  return command;
+}
+
+// After parsing: the scenario's keys give the flags the command line left out (scenario.h).
+void ApplyRunScenario(RunOptions& options, CLI::App& command) {
+  const Scenario scenario = LoadScenario(options.scenario.empty() ? kDefaultScenario : options.scenario, command);
+  ApplyScenario(scenario, command);
+  options.name = scenario.name;
+  options.pass = scenario.pass;
+  options.inline_pipeline = scenario.inline_pipeline;
+  options.pipeline_source = scenario.path + " (inline pipeline)";
+}
+
+}  // namespace
+
+void AddRunCommand(CLI::App& app) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* command = AddRunOptions(app, *options);
   command->callback([options, command] {
-    const Scenario scenario = LoadScenario(options->scenario.empty() ? kDefaultScenario : options->scenario, *command);
-    ApplyScenario(scenario, *command);
-    options->name = scenario.name;
-    options->pass = scenario.pass;
-    options->inline_pipeline = scenario.inline_pipeline;
-    options->pipeline_source = scenario.path + " (inline pipeline)";
+    ApplyRunScenario(*options, *command);
     RunClosedLoop(*options);
   });
 }
 
-void RunClosedLoop(RunOptions options) {
+std::vector<std::string> RunFlagNames() {
+  CLI::App app;
+  RunOptions options;
+  std::vector<std::string> names;
+  for (const CLI::Option* option : AddRunOptions(app, options)->get_options()) {
+    for (const std::string& name : option->get_lnames()) {
+      if (name != "help") names.push_back(name);
+    }
+  }
+  return names;
+}
+
+RunOptions ParseRunArguments(const std::vector<std::string>& arguments) {
+  CLI::App app("teleopbench", "teleopbench");
+  RunOptions options;
+  CLI::App* command = AddRunOptions(app, options);
+  // CLI11 takes the arguments last first.
+  std::vector<std::string> reversed(arguments.rbegin(), arguments.rend());
+  reversed.push_back("run");
+  try {  // the CLI is a catch site: CLI11's parse errors become usage errors, as teleopbench's main makes them
+    app.parse(reversed);
+  } catch (const CLI::Error& error) {
+    throw UsageError(std::string("teleopbench run: ") + error.what());
+  }
+  ApplyRunScenario(options, *command);
+  return options;
+}
+
+RunResult ExecuteRun(RunOptions options) {
   options.loop.action_mode =
       ParseFlagValue("teleopbench run: --action", [&] { return loop::ParseActionMode(options.action); });
   TB_USAGE_UNLESS(options.gripper_input == "closedness" || options.gripper_input == "signed" ||
@@ -339,7 +379,6 @@ void RunClosedLoop(RunOptions options) {
   if (options.pipeline.empty() && options.inline_pipeline.empty()) options.pipeline = "so101_follower_" + options.action;
   if (!options.pipeline.empty()) options.pipeline = ResolveDataPath(options.pipeline, DataKind::kPipeline);
   options.stream = ResolveStreamPath(options.stream, "teleopbench run: --stream");
-  if (options.out.empty()) options.out = "teleopbench-out/" + options.name;
   options.loop.device_faults.offsets = ParseJointValues(options.device_offsets, "teleopbench run: --device-offset", "elbow_flex=0.1");
   options.loop.actuator_faults.offsets = ParseJointValues(options.actuator_offsets, "teleopbench run: --actuator-offset", "elbow_flex=0.1");
   options.loop.device_faults.scales =
@@ -359,14 +398,18 @@ void RunClosedLoop(RunOptions options) {
                   options.loop.score_from_s);
 
   const StreamSpec stream_spec = ParseStreamSpec(options.stream, "teleopbench run: --stream");
-  CheckOutputIsNotAnInput("teleopbench run", {"--out", options.out},
-                          {{"--scene", options.scene}, {"--pipeline", options.pipeline},
-                           {"--stream", stream_spec.path}, {"--calibration", options.calibration}},
-                          /*output_is_folder=*/true);
-  // Before the run, not after it; a usage error: the flag names a folder the run may not replace.
-  ParseFlagValue("teleopbench run", [&] { loop::CheckRunOutputFolder(options.out, "--out"); });
-
+  const bool writes_files = !options.out.empty();
+  if (writes_files) {
+    CheckOutputIsNotAnInput("teleopbench run", {"--out", options.out},
+                            {{"--scene", options.scene}, {"--pipeline", options.pipeline},
+                             {"--stream", stream_spec.path}, {"--calibration", options.calibration}},
+                            /*output_is_folder=*/true);
+    // Before the run, not after it; a usage error: the flag names a folder the run may not replace.
+    ParseFlagValue("teleopbench run", [&] { loop::CheckRunOutputFolder(options.out, "--out"); });
+  }
   const bool capturing = options.video || options.frames;
+  TB_USAGE_UNLESS(writes_files || (!capturing && !options.plots),
+                  "teleopbench run: --plots, --video and --frames write into the output folder: give --out DIR");
   std::optional<loop::CaptureConfig> capture_config;
   if (capturing) capture_config = MakeCaptureConfig(options);
   options.loop.pose_ghost = options.loop.pose_ghost || (capturing && !options.no_ghost);
@@ -410,11 +453,12 @@ void RunClosedLoop(RunOptions options) {
 
 
   // Every output goes into a temporary folder beside --out, swapped in whole at the end (or removed).
-  PendingDirectory out(options.out, "teleopbench run: --out");
+  std::optional<PendingDirectory> out;
+  if (writes_files) out.emplace(options.out, "teleopbench run: --out");
   std::optional<loop::RunCapture> capture;
-  if (capture_config) {
-    if (options.video) capture_config->video = out.temporary() / "video.mp4";
-    if (options.frames) capture_config->frames_dir = out.temporary();
+  if (capture_config) {  // only with an output folder (checked above)
+    if (options.video) capture_config->video = out->temporary() / "video.mp4";
+    if (options.frames) capture_config->frames_dir = out->temporary();
     capture.emplace(model, *capture_config);
     closed_loop.SetObserver(&*capture);
   }
@@ -436,33 +480,49 @@ void RunClosedLoop(RunOptions options) {
                                              {"pipeline", options.pipeline.empty() ? options.pipeline_source
                                                                                    : options.pipeline}};
   if (options.kp) description["kp"] = internal::Concat(*options.kp);
-  const loop::RunOutputs outputs = loop::WriteRunOutputs(out.temporary(), description, closed_loop, scores, options.pass, changes);
-  if (options.plots) loop::WriteRunPlots(out.temporary(), closed_loop, scores);
+  RunResult result;
+  result.name = options.name;
+  result.outputs = loop::MakeRunOutputs(description, closed_loop, scores, options.pass, changes);
+  result.summary = loop::FormatSummary(closed_loop, scores);
+  result.stats = closed_loop.stats();
+  result.captured_frames = capture ? capture->frames() : 0;
+  if (!out) return result;
+  loop::WriteRunOutputs(out->temporary(), result.outputs);
+  if (options.plots) loop::WriteRunPlots(out->temporary(), closed_loop, scores);
   // Last: the page embeds the plots and links the video written above.
-  loop::WriteRunHtml(out.temporary(), description, closed_loop, scores, outputs.report_json);
-  out.Commit();
-  if (!options.quiet) std::fputs(loop::FormatSummary(closed_loop, scores).c_str(), stdout);
-  const loop::ClosedLoopStats& stats = closed_loop.stats();
+  loop::WriteRunHtml(out->temporary(), description, closed_loop, scores, result.outputs.report_json);
+  out->Commit();
+  return result;
+}
+
+void RunClosedLoop(RunOptions options) {
+  if (options.out.empty()) options.out = "teleopbench-out/" + options.name;
+  const bool plots = options.plots, video = options.video, frames = options.frames, quiet = options.quiet;
+  const std::string out = options.out;
+  const RunResult result = ExecuteRun(std::move(options));
+  if (!quiet) std::fputs(result.summary.c_str(), stdout);
+  const loop::ClosedLoopStats& stats = result.stats;
   std::string captured;
-  if (options.plots) captured += ", plot_*.png";
-  if (options.video) captured += ", video.mp4";
-  if (options.frames) captured += ", frame_*.png";
-  if (capture) captured += " (" + std::to_string(capture->frames()) + " frames)";
-  if (!options.quiet) std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s: report.json, "
+  if (plots) captured += ", plot_*.png";
+  if (video) captured += ", video.mp4";
+  if (frames) captured += ", frame_*.png";
+  if (video || frames) captured += " (" + std::to_string(result.captured_frames) + " frames)";
+  if (!quiet) std::fprintf(stderr, "teleopbench run: %lld ticks in %.3f s wall (%.0f ticks/s); wrote %s: report.json, "
                        "timeseries.csv, report.html%s\n",
                static_cast<long long>(stats.ticks), stats.wall_time_s,
                stats.wall_time_s > 0 ? static_cast<double>(stats.ticks) / stats.wall_time_s : 0.0,
-               options.out.c_str(), captured.c_str());
-  if (outputs.criteria.empty()) return;
+               out.c_str(), captured.c_str());
+  const std::vector<loop::CriterionResult>& criteria = result.outputs.criteria;
+  if (criteria.empty()) return;
   std::size_t failed = 0;
-  for (const loop::CriterionResult& result : outputs.criteria) {
-    if (!options.quiet) std::printf("%s  %s\n", result.passed ? "pass" : "FAIL", result.verdict.c_str());
-    failed += result.passed ? 0 : 1;
+  for (const loop::CriterionResult& criterion : criteria) {
+    if (!quiet) std::printf("%s  %s\n", criterion.passed ? "pass" : "FAIL", criterion.verdict.c_str());
+    failed += criterion.passed ? 0 : 1;
   }
   if (failed > 0) {
-    const auto first = std::find_if(outputs.criteria.begin(), outputs.criteria.end(),
-                                    [](const loop::CriterionResult& result) { return !result.passed; });
-    throw CriteriaFailed(internal::Concat("scenario '", options.name, "': ", failed, " of ", outputs.criteria.size(),
+    const auto first = std::find_if(criteria.begin(), criteria.end(),
+                                    [](const loop::CriterionResult& criterion) { return !criterion.passed; });
+    throw CriteriaFailed(internal::Concat("scenario '", result.name, "': ", failed, " of ", criteria.size(),
                                           " pass criteria failed; first: ", first->verdict));
   }
 }

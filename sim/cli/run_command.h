@@ -3,12 +3,14 @@
 // `teleopbench run`: the closed loop. A leader stream (a recorded trace or a synthetic profile) feeds a pipeline,
 // whose action drives the MuJoCo follower; the run is scored into report.json, timeseries.csv and a summary table.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "sim/loop/closed_loop.h"
 #include "sim/loop/criteria.h"
+#include "sim/loop/run_report.h"
 
 namespace CLI {
 class App;
@@ -81,9 +83,35 @@ inline constexpr const char* kBundledScenePresets = "kp998_kv, menagerie, kp998,
 /// Adds the `run` subcommand to `app`.
 void AddRunCommand(CLI::App& app);
 
-/// Runs the closed loop and writes its outputs; prints the summary table (and the criteria's verdicts) to stdout.
-/// @throws std::exception naming the scene, pipeline, stream or option that is wrong; CriteriaFailed after writing
-///         the outputs when a pass criterion fails.
+/// run's long flag names without the leading "--" (every flag of run but --help and --version), in the order
+/// `teleopbench run --help` lists them: the keys a scenario may give, and the Python module's keywords.
+std::vector<std::string> RunFlagNames();
+
+/// Parses run's arguments (what follows `teleopbench run` on a command line: flags and at most one scenario) and
+/// applies the scenario (the default one when none is given) as the CLI does, so that a library caller gets the
+/// options `teleopbench run` would run. `out` stays empty unless --out is given (the CLI's RunClosedLoop chooses
+/// the default folder). @throws UsageError naming the flag or scenario key at fault.
+RunOptions ParseRunArguments(const std::vector<std::string>& arguments);
+
+/// What a closed-loop run produced, in memory.
+struct RunResult {
+  std::string name;          ///< the scenario's name
+  loop::RunOutputs outputs;  ///< report.json's text, timeseries.csv's columns, the criteria's verdicts
+  std::string summary;       ///< the summary table
+  loop::ClosedLoopStats stats;
+  std::int64_t captured_frames = 0;  ///< video or PNG frames captured
+};
+
+/// Runs the closed loop and scores it: the whole of `teleopbench run` but its printing. With options.out set, also
+/// writes the run's files there exactly as the CLI does (report.json, timeseries.csv, report.html, the captures);
+/// with it empty, writes nothing (--plots, --video and --frames then are a usage error). A failed pass criterion
+/// is a verdict in the result, not an exception.
+/// @throws std::exception naming the scene, pipeline, stream or option that is wrong.
+RunResult ExecuteRun(RunOptions options);
+
+/// `teleopbench run`: ExecuteRun into options.out (default teleopbench-out/<name>), then prints the summary table
+/// (and the criteria's verdicts) to stdout. @throws what ExecuteRun throws; CriteriaFailed after writing the
+/// outputs when a pass criterion fails.
 void RunClosedLoop(RunOptions options);
 
 }  // namespace tb::cli

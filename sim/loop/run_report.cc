@@ -3,8 +3,10 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -202,84 +204,113 @@ std::string FingertipColumn(const scoring::HandSeries& hand, std::string_view fi
 
 namespace {
 
-std::string TimeseriesCsv(const ClosedLoop& loop) {
+// Appends a column of `ticks` values, every one NaN (an empty cell) until set.
+std::vector<double>& AddColumn(Timeseries& columns, std::string name, std::size_t ticks) {
+  columns.push_back({std::move(name), std::vector<double>(ticks, std::numeric_limits<double>::quiet_NaN())});
+  return columns.back().values;
+}
+
+}  // namespace
+
+Timeseries RunTimeseries(const ClosedLoop& loop) {
   const scoring::Recorder& recorder = loop.recorder();
   const std::vector<std::string>& joints = loop.scored_joints();
   const bool has_leader = recorder.config().record_leader;
-  std::ostringstream out;
-  out.precision(17);
-  out << "t_s";
-  for (const std::string& joint : joints) {
-    if (has_leader) out << ",leader_" << joint;
-    out << ",command_" << joint << ",follower_" << joint;
+  const std::size_t ticks = recorder.num_ticks();
+  const auto command = recorder.command();
+  const auto follower = recorder.follower();
+  const auto leader = recorder.leader();
+  Timeseries columns;
+  std::vector<double>& t_s = AddColumn(columns, "t_s", ticks);
+  std::span<const std::int64_t> t_ns = recorder.time_ns();
+  for (std::size_t k = 0; k < ticks; ++k) t_s[k] = static_cast<double>(t_ns[k]) * 1e-9;
+  // A recorder's matrix column as a time-series column (rows are ticks).
+  const auto add_matrix_column = [&](std::string name, const auto& matrix, Eigen::Index col) {
+    std::vector<double>& values = AddColumn(columns, std::move(name), ticks);
+    for (std::size_t k = 0; k < ticks; ++k) values[k] = matrix(static_cast<Eigen::Index>(k), col);
+  };
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const auto col = static_cast<Eigen::Index>(j);
+    if (has_leader) add_matrix_column("leader_" + joints[j], leader, col);
+    add_matrix_column("command_" + joints[j], command, col);
+    add_matrix_column("follower_" + joints[j], follower, col);
   }
+  std::span<const Pose> target = recorder.ee_target();
+  std::span<const Pose> achieved = recorder.ee_achieved();
   const scoring::Recorder* base = loop.base_recorder();
   if (base != nullptr) {
     // Base mode: commanded and achieved per channel (base frame; m/s, rad/s, m), then the base's world pose.
-    for (const std::string_view channel : kBaseChannels) out << ",command_" << channel << ",achieved_" << channel;
-    out << ",base_x,base_y,base_yaw";
+    for (std::size_t c = 0; c < kBaseChannels.size(); ++c) {
+      const auto col = static_cast<Eigen::Index>(c);
+      add_matrix_column("command_" + std::string(kBaseChannels[c]), base->command(), col);
+      add_matrix_column("achieved_" + std::string(kBaseChannels[c]), base->follower(), col);
+    }
+    constexpr std::array<std::string_view, 3> kPoseColumns = {"base_x", "base_y", "base_yaw"};
+    for (std::size_t i = 0; i < kPoseColumns.size(); ++i) {
+      std::vector<double>& values = AddColumn(columns, std::string(kPoseColumns[i]), ticks);
+      for (std::size_t k = 0; k < ticks; ++k) values[k] = loop.base_pose()[k * 3 + i];
+    }
   } else if (!loop.chain_joints().empty()) {
-    out << ",ee_position_error_mm,ee_orientation_error_deg";
+    // Empty cells when the run has an end-effector chain but no end-effector target was recorded.
+    std::vector<double>& position = AddColumn(columns, "ee_position_error_mm", ticks);
+    std::vector<double>& orientation = AddColumn(columns, "ee_orientation_error_deg", ticks);
+    for (std::size_t k = 0; k < ticks && !target.empty(); ++k) {
+      position[k] = scoring::PositionErrorMm(target[k], achieved[k]);
+      orientation[k] = scoring::OrientationErrorDeg(target[k], achieved[k]);
+    }
   }
   // A robot hand: each fingertip's distance to its retargeting target (mm), empty on ticks with no target.
   const HandTracking& hands = loop.hand_tracking();
   for (std::size_t h = 0; h < hands.num_hands(); ++h) {
-    for (const std::string& finger : hands.series(h).fingers) out << "," << FingertipColumn(hands.series(h), finger);
-  }
-  std::span<const Pose> unclamped = recorder.ee_unclamped_target();
-  if (!unclamped.empty()) out << ",ee_unclamped_position_error_mm";
-  const bool task = loop.config().action_mode == ActionMode::kTask;
-  if (task) out << ",ik_residual_mm,ik_residual_deg";
-  out << ",events\n";
-  const auto command = recorder.command();
-  const auto follower = recorder.follower();
-  const auto leader = recorder.leader();
-  std::span<const std::int64_t> t_ns = recorder.time_ns();
-  std::span<const Pose> target = recorder.ee_target();
-  std::span<const Pose> achieved = recorder.ee_achieved();
-  for (std::size_t k = 0; k < recorder.num_ticks(); ++k) {
-    const auto row = static_cast<Eigen::Index>(k);
-    out << static_cast<double>(t_ns[k]) * 1e-9;
-    for (std::size_t j = 0; j < joints.size(); ++j) {
-      const auto col = static_cast<Eigen::Index>(j);
-      if (has_leader) out << ',' << leader(row, col);
-      out << ',' << command(row, col) << ',' << follower(row, col);
-    }
-    if (base != nullptr) {
-      const auto base_command = base->command();
-      const auto base_achieved = base->follower();
-      for (Eigen::Index c = 0; c < static_cast<Eigen::Index>(kBaseChannels.size()); ++c) {
-        out << ',' << base_command(row, c) << ',' << base_achieved(row, c);
-      }
-      for (std::size_t i = 0; i < 3; ++i) out << ',' << loop.base_pose()[k * 3 + i];
-    } else if (!target.empty()) {
-      out << ',' << scoring::PositionErrorMm(target[k], achieved[k]) << ','
-          << scoring::OrientationErrorDeg(target[k], achieved[k]);
-    } else if (!loop.chain_joints().empty()) {
-      out << ",,";
-    }
-    for (std::size_t h = 0; h < hands.num_hands(); ++h) {
-      const scoring::HandSeries& hand = hands.series(h);
-      const std::size_t fingers = hand.fingers.size();
-      const bool scored = hand.solved[k] != 0 && hand.follower_tips.size() >= (k + 1) * fingers * 3;
-      for (std::size_t f = 0; f < fingers; ++f) {
-        out << ',';
+    const scoring::HandSeries& hand = hands.series(h);
+    const std::size_t fingers = hand.fingers.size();
+    for (std::size_t f = 0; f < fingers; ++f) {
+      std::vector<double>& values = AddColumn(columns, FingertipColumn(hand, hand.fingers[f]), ticks);
+      for (std::size_t k = 0; k < ticks; ++k) {
+        const bool scored = hand.solved[k] != 0 && hand.follower_tips.size() >= (k + 1) * fingers * 3;
         if (!scored) continue;
         const std::size_t at = (k * fingers + f) * 3;
         const Eigen::Map<const Eigen::Vector3d> tip(hand.follower_tips.data() + at);
         const Eigen::Map<const Eigen::Vector3d> goal(hand.target.data() + at);
-        out << (tip - goal).norm() * 1e3;
+        values[k] = (tip - goal).norm() * 1e3;
       }
     }
-    if (!unclamped.empty()) out << ',' << scoring::PositionErrorMm(unclamped[k], achieved[k]);
-    if (task) {
-      out << ',' << loop.ik_position_residual_m()[k] * 1e3 << ','
-          << loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
+  }
+  std::span<const Pose> unclamped = recorder.ee_unclamped_target();
+  if (!unclamped.empty()) {
+    std::vector<double>& values = AddColumn(columns, "ee_unclamped_position_error_mm", ticks);
+    for (std::size_t k = 0; k < ticks; ++k) values[k] = scoring::PositionErrorMm(unclamped[k], achieved[k]);
+  }
+  if (loop.config().action_mode == ActionMode::kTask) {
+    std::vector<double>& position = AddColumn(columns, "ik_residual_mm", ticks);
+    std::vector<double>& orientation = AddColumn(columns, "ik_residual_deg", ticks);
+    for (std::size_t k = 0; k < ticks; ++k) {
+      position[k] = loop.ik_position_residual_m()[k] * 1e3;
+      orientation[k] = loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
     }
-    out << ',' << static_cast<int>(loop.tick_events()[k]) << '\n';
+  }
+  std::vector<double>& events = AddColumn(columns, "events", ticks);
+  for (std::size_t k = 0; k < ticks; ++k) events[k] = static_cast<double>(static_cast<int>(loop.tick_events()[k]));
+  return columns;
+}
+
+std::string FormatTimeseriesCsv(const Timeseries& columns) {
+  std::ostringstream out;
+  out.precision(17);  // every double reads back as itself
+  for (std::size_t c = 0; c < columns.size(); ++c) out << (c == 0 ? "" : ",") << columns[c].name;
+  out << '\n';
+  const std::size_t ticks = columns.empty() ? 0 : columns.front().values.size();
+  for (std::size_t k = 0; k < ticks; ++k) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      if (c > 0) out << ',';
+      if (!std::isnan(columns[c].values[k])) out << columns[c].values[k];
+    }
+    out << '\n';
   }
   return out.str();
 }
+
+namespace {
 
 std::string Format(const char* format, double value) {
   char buffer[64];
@@ -294,10 +325,8 @@ std::string LagCell(const scoring::LagEstimate& lag) {
 
 }  // namespace
 
-RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
-                           const ClosedLoop& loop, const scoring::RunScores& scores,
-                           std::span<const Criterion> criteria,
-                           std::span<const ParameterChange> parameter_changes) {
+RunOutputs MakeRunOutputs(const RunDescription& description, const ClosedLoop& loop, const scoring::RunScores& scores,
+                          std::span<const Criterion> criteria, std::span<const ParameterChange> parameter_changes) {
   const ClosedLoopConfig& config = loop.config();
   json report;
   report["versions"] = {{"teleopbench", TB_VERSION}, {"mujoco", sim::MujocoVersion()}};
@@ -347,9 +376,13 @@ RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDesc
     report["passed"] = outputs.passed();
   }
   outputs.report_json = report.dump(2) + "\n";
-  WriteFileAtomically(directory / kRunOutputFiles[0], outputs.report_json, "WriteRunOutputs()");
-  WriteFileAtomically(directory / kRunOutputFiles[1], TimeseriesCsv(loop), "WriteRunOutputs()");
+  outputs.timeseries = RunTimeseries(loop);
   return outputs;
+}
+
+void WriteRunOutputs(const std::filesystem::path& directory, const RunOutputs& outputs) {
+  WriteFileAtomically(directory / kRunOutputFiles[0], outputs.report_json, "WriteRunOutputs()");
+  WriteFileAtomically(directory / kRunOutputFiles[1], FormatTimeseriesCsv(outputs.timeseries), "WriteRunOutputs()");
 }
 
 bool IsRunOutputName(std::string_view name) {

@@ -45,22 +45,43 @@ struct ParameterChange {
   std::string error;    ///< why it was refused
 };
 
-/// What WriteRunOutputs wrote: report.json's text (for report.html) and the verdict of each pass criterion.
+/// One column of timeseries.csv: its header and one value per tick, NaN where the file's cell is empty (a tick with
+/// no end-effector or fingertip target).
+struct TimeseriesColumn {
+  std::string name;
+  std::vector<double> values;
+};
+
+/// timeseries.csv's columns in the file's order: t_s, leader/command/follower per joint, then the mode's columns
+/// (base channels and pose, end-effector errors, fingertips, IK residuals) and events (the tick's event bits).
+using Timeseries = std::vector<TimeseriesColumn>;
+
+/// A run's outputs in memory: report.json's text, timeseries.csv's columns and the verdict of each pass criterion.
+/// The CLI writes them (WriteRunOutputs); the Python module's teleopbench.run() returns them.
 struct RunOutputs {
   std::string report_json;
+  Timeseries timeseries;
   std::vector<CriterionResult> criteria;
   bool passed() const {
     return std::all_of(criteria.begin(), criteria.end(), [](const CriterionResult& c) { return c.passed; });
   }
 };
 
+/// Builds report.json and the time series of a finished run. `criteria` are evaluated against the report and
+/// written into it ("criteria": each with its measured value and verdict; "passed": all of them).
+RunOutputs MakeRunOutputs(const RunDescription& description, const ClosedLoop& loop, const scoring::RunScores& scores,
+                          std::span<const Criterion> criteria = {},
+                          std::span<const ParameterChange> parameter_changes = {});
+
 /// Writes report.json and timeseries.csv into `directory` (an existing folder: the run's pending output folder).
-/// `criteria` are evaluated against the report and written into it ("criteria": each with its measured value and
-/// verdict; "passed": all of them). @throws std::exception naming the file on I/O failure.
-RunOutputs WriteRunOutputs(const std::filesystem::path& directory, const RunDescription& description,
-                           const ClosedLoop& loop, const scoring::RunScores& scores,
-                           std::span<const Criterion> criteria = {},
-                           std::span<const ParameterChange> parameter_changes = {});
+/// @throws std::exception naming the file on I/O failure.
+void WriteRunOutputs(const std::filesystem::path& directory, const RunOutputs& outputs);
+
+/// The columns of timeseries.csv from the run's recorders.
+Timeseries RunTimeseries(const ClosedLoop& loop);
+
+/// timeseries.csv's text: a header line, then one line per tick (17 significant digits; NaN is an empty cell).
+std::string FormatTimeseriesCsv(const Timeseries& columns);
 
 /// timeseries.csv's column of one fingertip's distance to its retargeting target: "fingertip_<hand>_<finger>_mm".
 std::string FingertipColumn(const scoring::HandSeries& hand, std::string_view finger);
