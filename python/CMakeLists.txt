@@ -3,11 +3,12 @@
 # pybind11 (TB_BUILD_PYTHON, the top CMakeLists.txt); importable from the build tree with
 #   PYTHONPATH=<build>/python /usr/bin/python3 -c 'import teleopbench'
 
-pybind11_add_module(teleopbench_python module.cc values.cc)
+pybind11_add_module(teleopbench_python module.cc values.cc run.cc)
 # The CLI owns the target name teleopbench; the module file is still teleopbench.<abi>.so.
 set_target_properties(teleopbench_python PROPERTIES OUTPUT_NAME teleopbench
                                                     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(teleopbench_python PRIVATE tb::pipeline nlohmann_json::nlohmann_json)
+# tb::cli: run() is `teleopbench run`'s own code (sim/cli/run_command.h); load_mcap() reads through tb::replay.
+target_link_libraries(teleopbench_python PRIVATE tb::pipeline tb::cli tb::replay nlohmann_json::nlohmann_json)
 tb_configure_target(teleopbench_python)
 
 # For tests/CMakeLists.txt, which runs the Python tests with the interpreter the module was built for.

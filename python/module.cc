@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "python/run.h"
 #include "python/values.h"
 #include "retarget/core/error.h"
 #include "retarget/graph/graph.h"
@@ -663,4 +664,5 @@ PYBIND11_MODULE(teleopbench, m) {
         [](const std::string& path) { return std::make_unique<PyCombiner>(pipeline::LoadPipelineFile(path)); },
         py::arg("path"), "A pipeline file (YAML or JSON, README's format) compiled like an OutputCombiner");
   m.attr("KINDS") = tb::pipeline::NodeRegistry::Global().Kinds();
+  BindRun(m);
 }

@@ -128,6 +128,9 @@ add_subdirectory(devices_mcap)
 # test file needs no edit here: CONFIGURE_DEPENDS makes the build re-run the glob.
 if(TB_PYTHON_MODULE)
   file(GLOB tb_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/*_test.py)
+  # TB_CLI: the teleopbench binary, whose `run` run_test.py compares teleopbench.run() with.
+  set(tb_python_test_environment "PYTHONPATH=$<TARGET_FILE_DIR:teleopbench_python>"
+                                 "TB_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "TB_CLI=$<TARGET_FILE:teleopbench>")
   foreach(test_file IN LISTS tb_python_tests)
     get_filename_component(test_module ${test_file} NAME_WE)
     string(REGEX REPLACE "_test$" "" test_name ${test_module})
@@ -135,7 +138,7 @@ if(TB_PYTHON_MODULE)
              COMMAND ${TB_PYTHON_EXECUTABLE} -m unittest -v ${test_module}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(python_${test_name} PROPERTIES
-                         ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:teleopbench_python>;TB_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                         ENVIRONMENT "${tb_python_test_environment}"
                          LABELS python)
   endforeach()
 endif()
