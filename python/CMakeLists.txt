@@ -3,7 +3,7 @@
 # pybind11 (TB_BUILD_PYTHON, the top CMakeLists.txt); importable from the build tree with
 #   PYTHONPATH=<build>/python /usr/bin/python3 -c 'import teleopbench'
 
-pybind11_add_module(teleopbench_python module.cc values.cc run.cc)
+pybind11_add_module(teleopbench_python module.cc values.cc combiner.cc run.cc)
 # The CLI owns the target name teleopbench; the module file is still teleopbench.<abi>.so.
 set_target_properties(teleopbench_python PROPERTIES OUTPUT_NAME teleopbench
                                                     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

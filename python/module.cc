@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "python/combiner.h"
 #include "python/run.h"
 #include "python/values.h"
 #include "retarget/core/error.h"
@@ -29,6 +30,7 @@
 #include "retarget/graph/parameter_state.h"
 #include "retarget/pipeline/node_config.h"
 #include "retarget/pipeline/node_registry.h"
+#include "retarget/pipeline/parameter_file.h"
 #include "retarget/pipeline/pipeline_file.h"
 
 namespace tb::python {
@@ -370,17 +372,6 @@ std::shared_ptr<PySubgraph> Transformed(const std::shared_ptr<PyNode>& source, c
 
 // ---- the compiled graph ----
 
-struct FrameContext {
-  retarget::GraphTime graph_time;
-  bool reset = false;
-  ExecutionState execution_state = ExecutionState::kUnknown;
-};
-
-std::int64_t MonotonicNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
 ExecutionState ReadState(py::handle value) {
   if (py::isinstance<ExecutionState>(value)) return value.cast<ExecutionState>();
   if (py::isinstance<py::str>(value)) {
@@ -390,82 +381,6 @@ ExecutionState ReadState(py::handle value) {
   }
   throw py::type_error("execution_state: expected an ExecutionState or its name");
 }
-
-class PyCombiner {
- public:
-  explicit PyCombiner(const py::dict& mapping) : outputs_(ReadSelectors(mapping, "OutputCombiner")) {
-    TB_THROW_UNLESS(!outputs_.empty(), "OutputCombiner: must provide at least one output to combine");
-    Assembly assembly;
-    for (const auto& output : outputs_) assembly.Visit(output.second);
-    GraphBuilder builder;
-    const std::vector<NodeHandle> handles = assembly.AddTo(builder);
-    std::vector<std::pair<std::string, retarget::OutputSelector>> selected;
-    for (const auto& [name, selector] : outputs_) {
-      selected.emplace_back(name, handles[assembly.IndexOf(selector)].Output(selector.output));
-    }
-    graph_ = std::make_unique<Graph>(std::move(builder).Build(retarget::OutputCombiner(std::move(selected))));
-  }
-
-  // A pipeline file's graph (load_pipeline): it computes like a built one, but its outputs cannot feed a connect().
-  explicit PyCombiner(Graph graph) : graph_(std::make_unique<Graph>(std::move(graph))) {}
-
-  Selector Output(const std::string& name) const {
-    TB_THROW_UNLESS(!outputs_.empty(), "OutputCombiner: the outputs of a loaded pipeline file cannot be connected; "
-                    "build the pipeline in Python to connect its outputs");
-    std::vector<std::string> names;
-    for (const auto& output : outputs_) {
-      if (output.first == name) return output.second;
-      names.push_back(output.first);
-    }
-    TB_THROW("OutputCombiner: output '", name, "' not found; the outputs are ", FormatNameList(names));
-  }
-
-  // One frame: upstream's execute_pipeline({leaf name: {input name: group}}, context).
-  py::dict Compute(py::handle leaf_inputs, const std::optional<FrameContext>& context) {
-    ComputeContext frame;
-    if (context) {
-      frame.graph_time = context->graph_time;
-      frame.reset = context->reset;
-      frame.execution_state = context->execution_state;
-    } else {
-      const std::int64_t now = MonotonicNs();
-      frame.graph_time = {now, now};
-    }
-    // A frame that failed part-way may have left inputs written: every frame starts from absent ones.
-    for (std::size_t i = 0; i < graph_->leaf_inputs().size(); ++i) graph_->leaf_input({i}).set_absent();
-    if (!leaf_inputs.is_none()) {
-      if (!py::isinstance<py::dict>(leaf_inputs)) {
-        throw py::type_error("expected the leaf inputs as a dict {leaf name: {input name: value}}");
-      }
-      for (auto leaf : py::reinterpret_borrow<py::dict>(leaf_inputs)) {
-        const std::string node = py::str(leaf.first);
-        if (!py::isinstance<py::dict>(leaf.second)) {
-          throw py::type_error("leaf '" + node + "': expected a dict {input name: value}");
-        }
-        for (auto input : py::reinterpret_borrow<py::dict>(leaf.second)) {
-          const std::string name = py::str(input.first);
-          const retarget::LeafInputId id = graph_->FindLeafInput(node, name);
-          WriteGroup(graph_->leaf_input(id), *graph_->leaf_inputs()[id.index].spec, input.second,
-                     "leaf '" + node + "' input '" + name + "'", frame.graph_time.sim_time_ns);
-        }
-      }
-    }
-    graph_->Compute(frame);
-    py::dict out;
-    for (std::size_t i = 0; i < graph_->num_outputs(); ++i) {
-      out[py::str(graph_->output_name({i}))] = ReadGroup(graph_->output(retarget::GraphOutputId{i}));
-    }
-    return out;
-  }
-
-  Graph& graph() { return *graph_; }
-
- private:
-  std::vector<std::pair<std::string, Selector>> outputs_;
-  std::unique_ptr<Graph> graph_;
-};
-
-GroupTypeRef Standard(std::string name) { return GroupTypeRef{std::move(name), {}, false}; }
 
 py::object ParameterToPython(const retarget::ParameterValue& value) {
   return std::visit([](const auto& v) -> py::object { return py::cast(v); }, value);
@@ -484,6 +399,117 @@ retarget::ParameterValue ParameterFromPython(py::handle value, const std::string
            std::string(py::str(py::type::handle_of(value).attr("__name__"))));
 }
 
+
+// upstream's ParameterState of one node of a compiled graph; keeps the graph alive while Python holds it.
+struct NodeParameters {
+  std::shared_ptr<Graph> graph;
+  retarget::ParameterState* state;
+
+  void Set(const py::dict& values) {
+    std::vector<std::pair<std::string, retarget::ParameterValue>> batch;
+    for (auto item : values) {
+      const std::string name = py::str(item.first);
+      batch.emplace_back(name, ParameterFromPython(item.second, name));
+    }
+    state->Set(batch);
+  }
+
+  py::dict Get(const std::vector<std::string>& names) const {
+    py::dict out;
+    for (const std::string& name : names) out[py::str(name)] = ParameterToPython(state->Get(name));
+    return out;
+  }
+
+  py::dict GetAll() const {
+    py::dict out;
+    for (const auto& [name, value] : state->GetAll()) out[py::str(name)] = ParameterToPython(value);
+    return out;
+  }
+
+  py::dict Specs() const {
+    static const char* const kKindNames[] = {"bool", "int", "float", "vector"};
+    py::dict out;
+    for (const retarget::ParameterSpec& spec : state->specs()) {
+      py::dict entry;
+      entry["kind"] = kKindNames[static_cast<int>(spec.kind)];
+      entry["description"] = spec.description;
+      entry["default"] = ParameterToPython(spec.default_value);
+      entry["saveable"] = spec.saveable;
+      switch (spec.kind) {
+        case retarget::ParameterKind::kBool: break;
+        case retarget::ParameterKind::kInt:
+          entry["min"] = spec.min_int;
+          entry["max"] = spec.max_int;
+          break;
+        case retarget::ParameterKind::kFloat:
+          entry["min"] = spec.min_float;
+          entry["max"] = spec.max_float;
+          break;
+        case retarget::ParameterKind::kVector:
+          entry["element_names"] = spec.element_names;
+          entry["min"] = spec.min_elements;
+          entry["max"] = spec.max_elements;
+          break;
+      }
+      out[py::str(spec.name)] = entry;
+    }
+    return out;
+  }
+};
+
+// upstream's OutputCombiner: the named outputs it was built from (for connect()) and their compiled graph.
+class PyCombiner {
+ public:
+  explicit PyCombiner(const py::dict& mapping)
+      : outputs_(ReadSelectors(mapping, "OutputCombiner")), compiled_(Build(outputs_)) {}
+
+  // A pipeline file's graph (load_pipeline): it computes like a built one, but its outputs cannot feed a connect().
+  explicit PyCombiner(Graph graph) : compiled_(std::move(graph)) {}
+
+  Selector Output(const std::string& name) const {
+    TB_THROW_UNLESS(!outputs_.empty(), "OutputCombiner: the outputs of a loaded pipeline file cannot be connected; "
+                    "build the pipeline in Python to connect its outputs");
+    std::vector<std::string> names;
+    for (const auto& output : outputs_) {
+      if (output.first == name) return output.second;
+      names.push_back(output.first);
+    }
+    TB_THROW("OutputCombiner: output '", name, "' not found; the outputs are ", FormatNameList(names));
+  }
+
+  py::dict Compute(py::handle leaf_inputs, const std::optional<FrameContext>& context, bool copy) {
+    return compiled_.Compute(leaf_inputs, context, copy);
+  }
+
+  NodeParameters Parameters(const std::string& node) {
+    retarget::ParameterState* state = graph().FindNode(node).parameter_state();
+    TB_THROW_UNLESS(state != nullptr, "node '", node, "' has no tunable parameters");
+    return NodeParameters{compiled_.shared_graph(), state};
+  }
+
+  CompiledGraph& compiled() { return compiled_; }
+  Graph& graph() { return compiled_.graph(); }
+
+ private:
+  static Graph Build(const std::vector<std::pair<std::string, Selector>>& outputs) {
+    TB_THROW_UNLESS(!outputs.empty(), "OutputCombiner: must provide at least one output to combine");
+    Assembly assembly;
+    for (const auto& output : outputs) assembly.Visit(output.second);
+    GraphBuilder builder;
+    const std::vector<NodeHandle> handles = assembly.AddTo(builder);
+    std::vector<std::pair<std::string, retarget::OutputSelector>> selected;
+    for (const auto& [name, selector] : outputs) {
+      selected.emplace_back(name, handles[assembly.IndexOf(selector)].Output(selector.output));
+    }
+    return std::move(builder).Build(retarget::OutputCombiner(std::move(selected)));
+  }
+
+  std::vector<std::pair<std::string, Selector>> outputs_;
+  CompiledGraph compiled_;
+};
+
+GroupTypeRef Standard(std::string name) { return GroupTypeRef{std::move(name), {}, false}; }
+
 }  // namespace
 }  // namespace tb::python
 
@@ -496,33 +522,38 @@ PYBIND11_MODULE(teleopbench, m) {
   pybind11::register_exception<tb::Error>(m, "Error", PyExc_ValueError);
 
   py::class_<TensorGroup>(m, "TensorGroup", "One group of values (upstream's TensorGroup): group[i] is slot i")
-      .def_property_readonly("name", [](const TensorGroup& g) { return g.name; })
+      .def_property_readonly("name", [](const TensorGroup& g) { return g.info->name; })
       .def_property_readonly("is_none", [](const TensorGroup& g) { return !g.present; })
-      .def_property_readonly("slot_names", [](const TensorGroup& g) { return g.slot_names; })
-      .def("__len__", [](const TensorGroup& g) { return g.slot_names.size(); })
+      .def_property_readonly("slot_names", [](const TensorGroup& g) { return g.info->slot_names; })
+      .def_property_readonly("frames_present", [](const TensorGroup& g) { return g.frames_present; },
+                             "After compute_batch: bool[N], the frames in which the group was present; else None")
+      .def("__len__", [](const TensorGroup& g) { return g.info->slot_names.size(); })
       .def("__getitem__",
            [](const TensorGroup& g, py::object key) -> py::object {
+             const std::vector<std::string>& names = g.info->slot_names;
              std::size_t index = 0;
              if (py::isinstance<py::str>(key)) {
                const std::string name = py::str(key);
-               auto it = std::find(g.slot_names.begin(), g.slot_names.end(), name);
-               if (it == g.slot_names.end()) {
-                 throw py::key_error("group '" + g.name + "' has no slot '" + name + "'; the slots are " +
-                                     FormatNameList(g.slot_names));
+               auto it = std::find(names.begin(), names.end(), name);
+               if (it == names.end()) {
+                 throw py::key_error("group '" + g.info->name + "' has no slot '" + name + "'; the slots are " +
+                                     FormatNameList(names));
                }
-               index = static_cast<std::size_t>(it - g.slot_names.begin());
+               index = static_cast<std::size_t>(it - names.begin());
              } else {
                const auto i = key.cast<std::int64_t>();
-               const auto n = static_cast<std::int64_t>(g.slot_names.size());
-               if (i < -n || i >= n) throw py::index_error("group '" + g.name + "' has " + std::to_string(n) + " slots");
+               const auto n = static_cast<std::int64_t>(names.size());
+               if (i < -n || i >= n) {
+                 throw py::index_error("group '" + g.info->name + "' has " + std::to_string(n) + " slots");
+               }
                index = static_cast<std::size_t>(i < 0 ? i + n : i);
              }
-             TB_THROW_UNLESS(g.present, "cannot read from absent group '", g.name, "'");
+             TB_THROW_UNLESS(g.present, "cannot read from absent group '", g.info->name, "'");
              return g.values[index];
            })
       .def("__repr__", [](const TensorGroup& g) {
-        return "TensorGroup('" + g.name + "', " + (g.present ? FormatNameList(g.slot_names) : std::string("absent")) +
-               ")";
+        return "TensorGroup('" + g.info->name + "', " +
+               (g.present ? FormatNameList(g.info->slot_names) : std::string("absent")) + ")";
       });
 
   py::class_<Selector>(m, "OutputSelector", "One output of a node (node.output(name))")
@@ -628,36 +659,59 @@ PYBIND11_MODULE(teleopbench, m) {
     m.attr(name) = type(name, py::make_tuple(config_base), py::dict(py::arg("__module__") = "teleopbench"));
   }
 
+  py::class_<NodeParameters>(m, "ParameterState",
+                             "A node's live-tunable parameters (upstream's ParameterState); picked up at the next "
+                             "compute")
+      .def_property_readonly("name", [](const NodeParameters& p) { return p.state->name(); })
+      .def("set", &NodeParameters::Set, py::arg("values"),
+           "Requests new values {name: value}; all are checked first and nothing changes if one is invalid")
+      .def("get", &NodeParameters::Get, py::arg("names"), "The named values, {name: value}")
+      .def("get_all_values", &NodeParameters::GetAll, "Every value, {name: value}")
+      .def("get_all_parameter_specs", &NodeParameters::Specs,
+           "Every parameter's spec {name: {kind, description, default, min, max[, element_names]}}")
+      .def("reset_to_defaults", [](NodeParameters& p) { p.state->ResetToDefaults(); })
+      .def("save_to_file",
+           [](const NodeParameters& p, const std::string& path) {
+             pipeline::SaveParameterFile(*p.state, path);
+             return true;
+           },
+           py::arg("path"), "Writes the saveable values as JSON {name: value}, atomically; returns True")
+      .def("load_from_file",
+           [](NodeParameters& p, const std::string& path) {
+             pipeline::LoadParameterFile(*p.state, path);
+             return true;
+           },
+           py::arg("path"), "Reads JSON {name: value} and requests its values, checked, all-or-nothing; returns True");
+
   py::class_<PyCombiner>(m, "OutputCombiner", "The named outputs of a pipeline, compiled into one graph")
       .def(py::init<const py::dict&>(), py::arg("outputs"))
       .def("output", &PyCombiner::Output, py::arg("name"))
-      .def("__call__", &PyCombiner::Compute, py::arg("leaf_inputs") = py::none(), py::arg("context") = py::none())
+      .def("__call__", &PyCombiner::Compute, py::arg("leaf_inputs") = py::none(), py::arg("context") = py::none(),
+           py::kw_only(), py::arg("copy") = true,
+           "One frame {leaf: {input: value}} -> {output: TensorGroup}. copy=False returns read-only views of the "
+           "engine's output buffers, which the next compute overwrites")
       .def("execute_pipeline", &PyCombiner::Compute, py::arg("leaf_inputs") = py::none(),
-           py::arg("context") = py::none())
+           py::arg("context") = py::none(), py::kw_only(), py::arg("copy") = true)
+      .def("compute_batch",
+           [](PyCombiner& c, py::handle inputs, py::handle times_ns, py::handle reset, py::handle present,
+              py::handle state) { return c.compiled().ComputeBatch(inputs, times_ns, reset, present, ReadState(state)); },
+           py::arg("leaf_inputs"), py::arg("times_ns"), py::arg("reset") = py::none(), py::arg("present") = py::none(),
+           py::arg("execution_state") = ExecutionState::kRunning,
+           "N frames in one call: every input holds N frames, frame first; see README")
       .def("leaf_inputs",
            [](PyCombiner& c) {
              std::vector<std::pair<std::string, std::string>> out;
              for (const auto& leaf : c.graph().leaf_inputs()) out.emplace_back(leaf.node, leaf.input);
              return out;
            })
+      .def("parameter_state", &PyCombiner::Parameters, py::arg("node"), "The ParameterState of a tunable node")
       .def("get_parameter",
            [](PyCombiner& c, const std::string& node, const std::string& name) {
-             retarget::ParameterState* state = c.graph().FindNode(node).parameter_state();
-             TB_THROW_UNLESS(state != nullptr, "node '", node, "' has no tunable parameters");
-             return ParameterToPython(state->Get(name));
+             return ParameterToPython(c.Parameters(node).state->Get(name));
            },
            py::arg("node"), py::arg("name"))
       .def("set_parameters",
-           [](PyCombiner& c, const std::string& node, const py::dict& values) {
-             retarget::ParameterState* state = c.graph().FindNode(node).parameter_state();
-             TB_THROW_UNLESS(state != nullptr, "node '", node, "' has no tunable parameters");
-             std::vector<std::pair<std::string, retarget::ParameterValue>> batch;
-             for (auto item : values) {
-               const std::string name = py::str(item.first);
-               batch.emplace_back(name, ParameterFromPython(item.second, name));
-             }
-             state->Set(batch);
-           },
+           [](PyCombiner& c, const std::string& node, const py::dict& values) { c.Parameters(node).Set(values); },
            py::arg("node"), py::arg("values"));
 
   m.def("load_pipeline",

@@ -1,23 +1,72 @@
 #include "python/values.h"
 
-#include <pybind11/numpy.h>
-
+#include <bit>
 #include <cstdint>
 #include <cstring>
+#include <span>
 #include <string>
 
 #include "retarget/core/error.h"
 
 namespace tb::python {
 namespace py = pybind11;
-using retarget::DType;
 using retarget::GroupBuffer;
+using retarget::GroupType;
 using retarget::SlotKind;
 using retarget::SlotType;
 
-namespace {
+std::string ValuePath::Text() const {
+  std::string text = input != nullptr ? *input : std::string("value");
+  if (slot != nullptr) text += " slot '" + *slot + "'";
+  if (joint >= 0) text += " joints[" + std::to_string(joint) + "]";
+  if (key != nullptr) text += std::string(" key '") + key + "'";
+  return text;
+}
 
 std::string TypeName(py::handle value) { return py::str(py::type::handle_of(value).attr("__name__")); }
+
+py::dtype NumpyDType(retarget::DType dtype) { return py::dtype(std::string(retarget::DTypeName(dtype))); }
+
+py::str InternedStr(const std::string& text) {
+  PyObject* str = PyUnicode_InternFromString(text.c_str());
+  if (str == nullptr) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(str);
+}
+
+PyObject* DictItem(PyObject* dict, const py::str& key) {
+  PyObject* item = PyDict_GetItemWithError(dict, key.ptr());
+  if (item == nullptr && PyErr_Occurred()) throw py::error_already_set();
+  return item;
+}
+
+namespace {
+
+// The keys of a joint-state record, interned once. Never freed: Python objects must not be released after the
+// interpreter has gone, which a static's destructor would do.
+struct RecordKeys {
+  py::str device_id = InternedStr("device_id"), joints = InternedStr("joints");
+  py::str sample_time_ns = InternedStr("sample_time_ns"), name = InternedStr("name");
+  py::str position = InternedStr("position"), velocity = InternedStr("velocity"), effort = InternedStr("effort");
+  py::str valid = InternedStr("valid");
+};
+const RecordKeys& Keys() {
+  static const RecordKeys* keys = new RecordKeys();
+  return *keys;
+}
+
+// A dict had more keys than the known ones it holds: names the first unknown one.
+[[noreturn]] void RefuseUnknownKey(PyObject* dict, const std::vector<const char*>& known, const ValuePath& at) {
+  std::string list = "[";
+  for (std::size_t i = 0; i < known.size(); ++i) list += std::string(i ? ", " : "") + known[i];
+  list += "]";
+  for (auto item : py::reinterpret_borrow<py::dict>(dict)) {
+    const std::string key = py::str(item.first);
+    bool is_known = false;
+    for (const char* name : known) is_known = is_known || key == name;
+    if (!is_known) TB_THROW(at.Text(), ": key '", key, "' is unknown; expected ", list);
+  }
+  TB_THROW(at.Text(), ": a key is unknown; expected ", list);  // unreachable for a real dict
+}
 
 bool IsNumpyScalar(py::handle value) {
   return py::isinstance(value, py::module_::import("numpy").attr("generic"));
@@ -29,27 +78,38 @@ py::object PlainScalar(py::handle value) {
   return py::reinterpret_borrow<py::object>(value);
 }
 
-double ReadFloat(py::handle raw, const std::string& where) {
+double ReadFloat(py::handle raw, const ValuePath& at) {
+  if (PyFloat_CheckExact(raw.ptr())) return PyFloat_AS_DOUBLE(raw.ptr());  // the common case, without a call
   const py::object value = PlainScalar(raw);
   // bool is an int in Python; a flag in a float slot is a mistake, as upstream's FloatType says.
   if (py::isinstance<py::bool_>(value) || !(py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value))) {
-    TB_THROW(where, ": expected a float, got ", TypeName(raw));
+    TB_THROW(at.Text(), ": expected a float, got ", TypeName(raw));
   }
   return value.cast<double>();
 }
 
-std::int64_t ReadInt(py::handle raw, const std::string& where) {
+std::int64_t ReadInt(py::handle raw, const ValuePath& at) {
   const py::object value = PlainScalar(raw);
   if (py::isinstance<py::bool_>(value) || !py::isinstance<py::int_>(value)) {
-    TB_THROW(where, ": expected an int, got ", TypeName(raw));
+    TB_THROW(at.Text(), ": expected an int, got ", TypeName(raw));
   }
   return value.cast<std::int64_t>();
 }
 
-bool ReadBool(py::handle raw, const std::string& where) {
+bool ReadBool(py::handle raw, const ValuePath& at) {
+  if (raw.ptr() == Py_True) return true;
+  if (raw.ptr() == Py_False) return false;
   const py::object value = PlainScalar(raw);
-  if (!py::isinstance<py::bool_>(value)) TB_THROW(where, ": expected a bool, got ", TypeName(raw));
+  if (!py::isinstance<py::bool_>(value)) TB_THROW(at.Text(), ": expected a bool, got ", TypeName(raw));
   return value.cast<bool>();
+}
+
+// A Python str into `out`, reusing its capacity (no allocation once names have been seen).
+void AssignString(PyObject* text, std::string& out) {
+  Py_ssize_t size = 0;
+  const char* utf8 = PyUnicode_AsUTF8AndSize(text, &size);
+  if (utf8 == nullptr) throw py::error_already_set();
+  out.assign(utf8, static_cast<std::size_t>(size));
 }
 
 std::string ShapeText(const std::vector<std::int64_t>& shape) {
@@ -58,108 +118,101 @@ std::string ShapeText(const std::vector<std::int64_t>& shape) {
   return out + "]";
 }
 
-template <typename T>
-void CopyArray(GroupBuffer& buffer, std::size_t slot, const py::array& array) {
-  const auto contiguous = py::array_t<T, py::array::c_style>::ensure(array);
-  std::span<T> out = buffer.mutable_array<T>(slot);
-  std::memcpy(out.data(), contiguous.data(), out.size() * sizeof(T));
+std::vector<std::int64_t> ShapeOf(const py::array& array) {
+  return std::vector<std::int64_t>(array.shape(), array.shape() + array.ndim());
+}
+
+bool SameShape(const py::array& array, const std::vector<std::int64_t>& shape) {
+  if (array.ndim() != static_cast<py::ssize_t>(shape.size())) return false;
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (array.shape(static_cast<py::ssize_t>(i)) != shape[i]) return false;
+  }
+  return true;
+}
+
+// Whether an array holds `dtype`'s numbers, whatever numpy calls the type (int64 is both `long` and `longlong`).
+bool HasDType(const py::array& array, retarget::DType dtype) {
+  const py::dtype given = array.dtype();
+  char kind = 'f';
+  switch (dtype) {
+    case retarget::DType::kFloat32:
+    case retarget::DType::kFloat64: kind = 'f'; break;
+    case retarget::DType::kInt32:
+    case retarget::DType::kInt64: kind = 'i'; break;
+    case retarget::DType::kUInt8: kind = 'u'; break;
+  }
+  return given.kind() == kind && static_cast<std::size_t>(given.itemsize()) == retarget::DTypeSize(dtype);
+}
+
+bool IsNativeOrder(const py::array& array) {
+  static_assert(std::endian::native == std::endian::little, "the byte-order check below assumes a little-endian host");
+  const char order = array.dtype().byteorder();
+  return order == '=' || order == '|' || order == '<';
 }
 
 void WriteArray(GroupBuffer& buffer, std::size_t index, const SlotType& slot, py::handle value,
-                const std::string& where) {
-  const py::module_ numpy = py::module_::import("numpy");
-  const std::string dtype(retarget::DTypeName(slot.dtype()));
-  const std::string expected = dtype + ShapeText(slot.shape());
-  py::array array;
-  if (py::isinstance<py::array>(value)) {
-    array = py::reinterpret_borrow<py::array>(value);
-    const std::string given_dtype = py::str(array.dtype());
-    if (given_dtype != dtype) {
-      std::vector<std::int64_t> shape(array.shape(), array.shape() + array.ndim());
-      TB_THROW(where, ": expected ", expected, ", got a ", given_dtype, ShapeText(shape), " array");
-    }
-  } else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
-    // A list has no dtype: it is converted to the slot's (and refused if numpy cannot).
-    array = numpy.attr("asarray")(value, py::arg("dtype") = dtype);
-  } else {
-    TB_THROW(where, ": expected ", expected, " (a numpy array or a list), got ", TypeName(value));
-  }
-  const std::vector<std::int64_t> shape(array.shape(), array.shape() + array.ndim());
-  if (shape != slot.shape()) TB_THROW(where, ": expected ", expected, ", got shape ", ShapeText(shape));
-  switch (slot.dtype()) {
-    case DType::kFloat32: CopyArray<float>(buffer, index, array); break;
-    case DType::kFloat64: CopyArray<double>(buffer, index, array); break;
-    case DType::kInt32: CopyArray<std::int32_t>(buffer, index, array); break;
-    case DType::kInt64: CopyArray<std::int64_t>(buffer, index, array); break;
-    case DType::kUInt8: CopyArray<std::uint8_t>(buffer, index, array); break;
-  }
+                const ValuePath& at) {
+  const py::array array = CheckedArray(value, slot.dtype(), slot.shape(), at);
+  const std::span<std::byte> out = buffer.mutable_array_bytes(index);
+  std::memcpy(out.data(), array.data(), out.size());
 }
 
-// The item `key` of a joint-state dict, or nullptr-like when absent.
-py::object Item(const py::dict& dict, const char* key) {
-  return dict.contains(key) ? py::reinterpret_borrow<py::object>(dict[key]) : py::object();
-}
-
-void WriteJointState(GroupBuffer& buffer, std::size_t index, py::handle value, const std::string& where,
+void WriteJointState(GroupBuffer& buffer, std::size_t index, py::handle value, const ValuePath& at,
                      std::int64_t default_time_ns) {
-  if (!py::isinstance<py::dict>(value)) {
-    TB_THROW(where, ": expected a joint-state record {\"device_id\": str, \"joints\": [{\"name\": str, \"position\": "
-                    "float, ...}]}, got ",
+  if (!PyDict_Check(value.ptr())) {
+    TB_THROW(at.Text(), ": expected a joint-state record {\"device_id\": str, \"joints\": [{\"name\": str, "
+                        "\"position\": float, ...}]}, got ",
              TypeName(value));
   }
-  const auto record = py::reinterpret_borrow<py::dict>(value);
-  for (auto item : record) {
-    const std::string key = py::str(item.first);
-    if (key != "device_id" && key != "joints" && key != "sample_time_ns") {
-      TB_THROW(where, ": key '", key, "' is unknown; expected [device_id, joints, sample_time_ns]");
-    }
+  const RecordKeys& keys = Keys();
+  PyObject* record = value.ptr();
+  PyObject* joints = DictItem(record, keys.joints);
+  PyObject* device_id = DictItem(record, keys.device_id);
+  PyObject* sample_time = DictItem(record, keys.sample_time_ns);
+  if (PyDict_Size(record) != (joints != nullptr) + (device_id != nullptr) + (sample_time != nullptr)) {
+    RefuseUnknownKey(record, {"device_id", "joints", "sample_time_ns"}, at);
   }
-  const py::object joints = Item(record, "joints");
-  if (!joints || !py::isinstance<py::list>(joints)) TB_THROW(where, " key 'joints': expected a list of joints");
-  const auto list = py::reinterpret_borrow<py::list>(joints);
-  TB_THROW_UNLESS(list.size() <= kMaxJointsPerFrame, where, " key 'joints': at most ", kMaxJointsPerFrame,
-                  " joints, got ", list.size());
+  if (joints == nullptr || !PyList_Check(joints)) TB_THROW(at.Key("joints").Text(), ": expected a list of joints");
+  const auto num_joints = static_cast<std::size_t>(PyList_GET_SIZE(joints));
+  TB_THROW_UNLESS(num_joints <= kMaxJointsPerFrame, at.Key("joints").Text(), ": at most ", kMaxJointsPerFrame,
+                  " joints, got ", num_joints);
+  if (device_id != nullptr && !PyUnicode_Check(device_id)) TB_THROW(at.Key("device_id").Text(), ": expected a str");
 
   JointStateFrame& frame = buffer.mutable_joint_state(index);
-  const py::object device_id = Item(record, "device_id");
-  if (device_id && !py::isinstance<py::str>(device_id)) TB_THROW(where, " key 'device_id': expected a str");
-  frame.device_id = device_id ? device_id.cast<std::string>() : std::string();
-  const py::object sample_time = Item(record, "sample_time_ns");
-  frame.sample_time_ns = sample_time ? ReadInt(sample_time, where + " key 'sample_time_ns'") : default_time_ns;
+  if (device_id != nullptr) AssignString(device_id, frame.device_id);
+  else frame.device_id.clear();
+  frame.sample_time_ns = sample_time != nullptr ? ReadInt(sample_time, at.Key("sample_time_ns")) : default_time_ns;
   frame.arrival_time_ns = default_time_ns;
-  frame.joints.resize(list.size());
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string at = where + " joints[" + std::to_string(i) + "]";
-    if (!py::isinstance<py::dict>(list[i])) TB_THROW(at, ": expected a dict {\"name\": str, \"position\": float}");
-    const auto joint = py::reinterpret_borrow<py::dict>(list[i]);
-    JointSample& sample = frame.joints[i];
-    const py::object name = Item(joint, "name");
-    if (!name || !py::isinstance<py::str>(name)) TB_THROW(at, " key 'name': expected a str");
-    const py::object position = Item(joint, "position");
-    if (!position) TB_THROW(at, " key 'position' is missing; expected a float");
-    for (auto item : joint) {
-      const std::string key = py::str(item.first);
-      if (key != "name" && key != "position" && key != "velocity" && key != "effort" && key != "valid") {
-        TB_THROW(at, ": key '", key, "' is unknown; expected [name, position, velocity, effort, valid]");
-      }
+  frame.joints.resize(num_joints);
+  for (std::size_t i = 0; i < num_joints; ++i) {
+    const ValuePath joint_at = at.Joint(static_cast<std::ptrdiff_t>(i));
+    PyObject* joint = PyList_GET_ITEM(joints, static_cast<Py_ssize_t>(i));
+    if (!PyDict_Check(joint)) TB_THROW(joint_at.Text(), ": expected a dict {\"name\": str, \"position\": float}");
+    PyObject* name = DictItem(joint, keys.name);
+    if (name == nullptr || !PyUnicode_Check(name)) TB_THROW(joint_at.Key("name").Text(), ": expected a str");
+    PyObject* position = DictItem(joint, keys.position);
+    if (position == nullptr) TB_THROW(joint_at.Key("position").Text(), " is missing; expected a float");
+    PyObject* velocity = DictItem(joint, keys.velocity);
+    PyObject* effort = DictItem(joint, keys.effort);
+    PyObject* valid = DictItem(joint, keys.valid);
+    if (PyDict_Size(joint) != 2 + (velocity != nullptr) + (effort != nullptr) + (valid != nullptr)) {
+      RefuseUnknownKey(joint, {"name", "position", "velocity", "effort", "valid"}, joint_at);
     }
-    sample.name = name.cast<std::string>();
-    sample.position = ReadFloat(position, at + " key 'position'");
-    const py::object velocity = Item(joint, "velocity");
-    const py::object effort = Item(joint, "effort");
-    const py::object valid = Item(joint, "valid");
-    sample.has_velocity = static_cast<bool>(velocity);
-    sample.velocity = velocity ? ReadFloat(velocity, at + " key 'velocity'") : 0.0;
-    sample.has_effort = static_cast<bool>(effort);
-    sample.effort = effort ? ReadFloat(effort, at + " key 'effort'") : 0.0;
-    sample.valid = valid ? ReadBool(valid, at + " key 'valid'") : true;
+    JointSample& sample = frame.joints[i];
+    AssignString(name, sample.name);
+    sample.position = ReadFloat(position, joint_at.Key("position"));
+    sample.has_velocity = velocity != nullptr;
+    sample.velocity = velocity != nullptr ? ReadFloat(velocity, joint_at.Key("velocity")) : 0.0;
+    sample.has_effort = effort != nullptr;
+    sample.effort = effort != nullptr ? ReadFloat(effort, joint_at.Key("effort")) : 0.0;
+    sample.valid = valid != nullptr ? ReadBool(valid, joint_at.Key("valid")) : true;
   }
 }
 
-void WriteSlot(GroupBuffer& buffer, std::size_t index, py::handle value, const std::string& where,
+void WriteSlot(GroupBuffer& buffer, std::size_t index, py::handle value, const ValuePath& group_at,
                std::int64_t default_time_ns) {
   const SlotType& slot = buffer.type().slot(index);
-  const std::string at = where + " slot '" + slot.name() + "'";
+  const ValuePath at = group_at.Slot(slot.name());
   switch (slot.kind()) {
     case SlotKind::kFloat: buffer.set_float(index, ReadFloat(value, at)); break;
     case SlotKind::kInt: buffer.set_int(index, ReadInt(value, at)); break;
@@ -169,23 +222,97 @@ void WriteSlot(GroupBuffer& buffer, std::size_t index, py::handle value, const s
   }
 }
 
-py::object SlotValue(const GroupBuffer& buffer, std::size_t index) {
-  const SlotType& slot = buffer.type().slot(index);
-  switch (slot.kind()) {
-    case SlotKind::kFloat: return py::float_(buffer.float_at(index));
+}  // namespace
+
+py::array CheckedArray(py::handle value, retarget::DType dtype, const std::vector<std::int64_t>& shape,
+                       const ValuePath& at) {
+  const std::string dtype_name(retarget::DTypeName(dtype));
+  auto expected = [&] { return dtype_name + ShapeText(shape); };
+  py::array array;
+  if (py::isinstance<py::array>(value)) {
+    array = py::reinterpret_borrow<py::array>(value);
+    if (!HasDType(array, dtype)) {
+      TB_THROW(at.Text(), ": expected ", expected(), ", got a ", std::string(py::str(array.dtype())),
+               ShapeText(ShapeOf(array)), " array");
+    }
+  } else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    // A list has no dtype: it is converted to the slot's (and refused if numpy cannot).
+    array = py::module_::import("numpy").attr("asarray")(value, py::arg("dtype") = dtype_name);
+  } else {
+    TB_THROW(at.Text(), ": expected ", expected(), " (a numpy array or a list), got ", TypeName(value));
+  }
+  if (!SameShape(array, shape)) TB_THROW(at.Text(), ": expected ", expected(), ", got shape ", ShapeText(ShapeOf(array)));
+  // Byte order and layout: anything numpy can give, copied to native C order first when it is not already.
+  if (!IsNativeOrder(array) || !(array.flags() & py::array::c_style)) {
+    array = py::module_::import("numpy").attr("ascontiguousarray")(array, py::arg("dtype") = dtype_name);
+  }
+  return array;
+}
+
+void WriteGroup(GroupBuffer& buffer, const GroupType& type, py::handle value, const std::string& where,
+                std::int64_t default_time_ns) {
+  buffer.set_absent();
+  if (value.is_none()) return;
+  const ValuePath at{&where};
+  if (py::isinstance<TensorGroup>(value)) {
+    const auto& group = value.cast<const TensorGroup&>();
+    if (!group.present) return;
+    TB_THROW_UNLESS(group.frames_present.is_none(), where, ": expected one frame's group, got TensorGroup '",
+                    group.info->name, "' of a batch");
+    TB_THROW_UNLESS(group.values.size() == type.size(), where, ": expected a group of ", type.size(), " slots (",
+                    type.Describe(), "), got a TensorGroup '", group.info->name, "' of ", group.values.size());
+    for (std::size_t i = 0; i < type.size(); ++i) WriteSlot(buffer, i, group.values[i], at, default_time_ns);
+    return;
+  }
+  const bool single_record = type.size() == 1 && type.slot(0).kind() == SlotKind::kJointStateFrame;
+  if (PyDict_Check(value.ptr()) && !single_record) {
+    std::size_t found = 0;
+    for (std::size_t i = 0; i < type.size(); ++i) {
+      PyObject* item = PyDict_GetItemString(value.ptr(), type.slot(i).name().c_str());
+      if (item == nullptr) {
+        continue;
+      }
+      ++found;
+      WriteSlot(buffer, i, item, at, default_time_ns);
+    }
+    if (found != type.size() || static_cast<std::size_t>(PyDict_Size(value.ptr())) != found) {
+      buffer.set_absent();
+      for (auto item : py::reinterpret_borrow<py::dict>(value)) {
+        const std::string key = py::str(item.first);
+        if (!type.FindSlot(key)) {
+          TB_THROW(where, ": slot '", key, "' is unknown; the slots are ", FormatNameList(type.SlotNames()));
+        }
+      }
+      for (std::size_t i = 0; i < type.size(); ++i) {
+        if (PyDict_GetItemString(value.ptr(), type.slot(i).name().c_str()) == nullptr) {
+          TB_THROW(where, ": slot '", type.slot(i).name(), "' is missing; a group is given whole (", type.Describe(),
+                   ") or as None");
+        }
+      }
+    }
+    return;
+  }
+  if (type.size() == 1) {
+    WriteSlot(buffer, 0, value, at, default_time_ns);
+    return;
+  }
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    const auto items = py::reinterpret_borrow<py::sequence>(value);
+    TB_THROW_UNLESS(items.size() == type.size(), where, ": expected ", type.size(), " slot values (", type.Describe(),
+                    "), got ", items.size());
+    for (std::size_t i = 0; i < type.size(); ++i) WriteSlot(buffer, i, items[i], at, default_time_ns);
+    return;
+  }
+  TB_THROW(where, ": expected a dict of slot name to value, a list of ", type.size(), " values or None (",
+           type.Describe(), "), got ", TypeName(value));
+}
+
+py::object ScalarValue(const GroupBuffer& buffer, std::size_t index) {
+  switch (buffer.type().slot(index).kind()) {
+    case SlotKind::kFloat: return py::reinterpret_steal<py::object>(PyFloat_FromDouble(buffer.float_at(index)));
     case SlotKind::kInt: return py::int_(buffer.int_at(index));
     case SlotKind::kBool: return py::bool_(buffer.bool_at(index));
-    case SlotKind::kArray: {
-      const std::vector<py::ssize_t> shape(slot.shape().begin(), slot.shape().end());
-      switch (slot.dtype()) {
-        case DType::kFloat32: return py::array_t<float>(shape, buffer.array<float>(index).data());
-        case DType::kFloat64: return py::array_t<double>(shape, buffer.array<double>(index).data());
-        case DType::kInt32: return py::array_t<std::int32_t>(shape, buffer.array<std::int32_t>(index).data());
-        case DType::kInt64: return py::array_t<std::int64_t>(shape, buffer.array<std::int64_t>(index).data());
-        case DType::kUInt8: return py::array_t<std::uint8_t>(shape, buffer.array<std::uint8_t>(index).data());
-      }
-      break;
-    }
+    case SlotKind::kArray: break;
     case SlotKind::kJointStateFrame: {
       const JointStateFrame& frame = buffer.joint_state(index);
       py::list joints;
@@ -205,68 +332,46 @@ py::object SlotValue(const GroupBuffer& buffer, std::size_t index) {
       return record;
     }
   }
-  return py::none();
+  TB_THROW("slot '", buffer.type().slot(index).name(), "' is an array, not a scalar");
 }
 
-}  // namespace
-
-void WriteGroup(GroupBuffer& buffer, const retarget::PortSpec& spec, py::handle value, const std::string& where,
-                std::int64_t default_time_ns) {
-  buffer.set_absent();
-  if (value.is_none()) return;
-  const retarget::GroupType& type = spec.type;
-  if (py::isinstance<TensorGroup>(value)) {
-    const auto& group = value.cast<const TensorGroup&>();
-    if (!group.present) return;
-    TB_THROW_UNLESS(group.values.size() == type.size(), where, ": expected a group of ", type.size(),
-                    " slots (", type.Describe(), "), got a TensorGroup '", group.name, "' of ", group.values.size());
-    for (std::size_t i = 0; i < type.size(); ++i) WriteSlot(buffer, i, group.values[i], where, default_time_ns);
-    return;
+OutputReader::OutputReader(const std::string& name, const GroupBuffer& buffer, py::object owner)
+    : key_(name), buffer_(&buffer) {
+  const GroupType& type = buffer.type();
+  info_ = std::make_shared<const GroupInfo>(GroupInfo{type.name(), type.SlotNames()});
+  slots_.resize(type.size());
+  for (std::size_t i = 0; i < type.size(); ++i) {
+    const SlotType& slot = type.slot(i);
+    if (slot.kind() != SlotKind::kArray) continue;
+    SlotReader& reader = slots_[i];
+    reader.dtype = NumpyDType(slot.dtype());
+    reader.shape.assign(slot.shape().begin(), slot.shape().end());
+    // A view of the buffer that keeps `owner` (and so the buffer) alive for as long as Python holds it. Read-only:
+    // writing to it would change the engine's state behind its back.
+    py::array view(reader.dtype, reader.shape, {}, buffer.array_bytes(i).data(), owner);
+    view.attr("setflags")(py::arg("write") = false);
+    reader.view = std::move(view);
   }
-  const bool single_record = type.size() == 1 && type.slot(0).kind() == SlotKind::kJointStateFrame;
-  if (py::isinstance<py::dict>(value) && !single_record) {
-    const auto dict = py::reinterpret_borrow<py::dict>(value);
-    for (auto item : dict) {
-      const std::string key = py::str(item.first);
-      if (!type.FindSlot(key)) {
-        TB_THROW(where, ": slot '", key, "' is unknown; the slots are ", FormatNameList(type.SlotNames()));
-      }
-    }
-    for (std::size_t i = 0; i < type.size(); ++i) {
-      const char* name = type.slot(i).name().c_str();
-      if (!dict.contains(name)) {
-        TB_THROW(where, ": slot '", type.slot(i).name(), "' is missing; a group is given whole (",
-                 type.Describe(), ") or as None");
-      }
-      WriteSlot(buffer, i, dict[name], where, default_time_ns);
-    }
-    return;
-  }
-  if (type.size() == 1) {
-    WriteSlot(buffer, 0, value, where, default_time_ns);
-    return;
-  }
-  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
-    const auto items = py::reinterpret_borrow<py::sequence>(value);
-    TB_THROW_UNLESS(items.size() == type.size(), where, ": expected ", type.size(), " slot values (",
-                    type.Describe(), "), got ", items.size());
-    for (std::size_t i = 0; i < type.size(); ++i) WriteSlot(buffer, i, items[i], where, default_time_ns);
-    return;
-  }
-  TB_THROW(where, ": expected a dict of slot name to value, a list of ", type.size(), " values or None (",
-           type.Describe(), "), got ", TypeName(value));
 }
 
-TensorGroup ReadGroup(const GroupBuffer& buffer) {
-  TensorGroup group;
-  group.name = buffer.type().name();
-  group.slot_names = buffer.type().SlotNames();
-  group.present = buffer.present();
-  if (group.present) {
-    group.values.reserve(buffer.type().size());
-    for (std::size_t i = 0; i < buffer.type().size(); ++i) group.values.push_back(SlotValue(buffer, i));
+py::object OutputReader::Read(bool copy) const {
+  if (!buffer_->present()) return py::cast(TensorGroup{info_, py::tuple(), false, py::none()});
+  const std::size_t num_slots = slots_.size();
+  py::tuple values(num_slots);
+  for (std::size_t i = 0; i < num_slots; ++i) {
+    const SlotReader& slot = slots_[i];
+    if (!slot.view) {
+      values[i] = ScalarValue(*buffer_, i);
+    } else if (copy) {
+      py::array array(slot.dtype, slot.shape);
+      const std::span<const std::byte> bytes = buffer_->array_bytes(i);
+      std::memcpy(array.mutable_data(), bytes.data(), bytes.size());
+      values[i] = std::move(array);
+    } else {
+      values[i] = slot.view;
+    }
   }
-  return group;
+  return py::cast(TensorGroup{info_, std::move(values), true, py::none()});
 }
 
 }  // namespace tb::python

@@ -76,6 +76,14 @@ class GroupBuffer {
     return {reinterpret_cast<T*>(MutableSlot(slot, SlotKind::kArray)), NumElements(slot)};
   }
 
+  /// The bytes of an array slot of any dtype, row-major (for generic copiers such as the Python module).
+  std::span<const std::byte> array_bytes(std::size_t slot) const {
+    return {Slot(slot, SlotKind::kArray), NumElements(slot) * DTypeSize(type_->slot(slot).dtype())};
+  }
+  std::span<std::byte> mutable_array_bytes(std::size_t slot) {
+    return {MutableSlot(slot, SlotKind::kArray), NumElements(slot) * DTypeSize(type_->slot(slot).dtype())};
+  }
+
   /// Element `i` of an array slot of any dtype, converted to double (for generic consumers and writers).
   double array_element_as_double(std::size_t slot, std::size_t i) const;
   /// Writes element `i` of an array slot of any dtype, converting from double.
