@@ -49,7 +49,9 @@ CompiledGraph::CompiledGraph(Graph graph) : graph_(std::make_shared<Graph>(std::
       leaves_.push_back(LeafNodePlan{InternedStr(input.node), input.node, {}});
       leaf = leaves_.end() - 1;
     }
-    leaf->inputs.push_back(LeafInputPlan{InternedStr(input.input), i, "leaf '" + input.node + "' input '" + input.input + "'"});
+    leaf->inputs.push_back(LeafInputPlan{InternedStr(input.input), i,
+                                         "leaf '" + input.node + "' input '" + input.input + "'",
+                                         SlotKeys(input.spec->type)});
   }
   const py::capsule owner = GraphOwner(graph_);
   outputs_.reserve(graph_->num_outputs());
@@ -109,8 +111,8 @@ py::dict CompiledGraph::Compute(py::handle leaf_inputs, const std::optional<Fram
   // A frame that failed part-way may have left inputs written: every frame starts from absent ones.
   SetInputsAbsent();
   ForEachGivenInput(leaf_inputs, [&](const LeafInputPlan& input, PyObject* value) {
-    WriteGroup(graph_->leaf_input({input.index}), graph_->leaf_inputs()[input.index].spec->type, value, input.where,
-               frame.graph_time.sim_time_ns);
+    WriteGroup(graph_->leaf_input({input.index}), graph_->leaf_inputs()[input.index].spec->type, input.slot_keys,
+               value, input.where, frame.graph_time.sim_time_ns);
   });
   graph_->Compute(frame);
   py::dict out;

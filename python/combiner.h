@@ -58,6 +58,7 @@ class CompiledGraph {
     pybind11::str key;
     std::size_t index;  // of the graph's leaf input
     std::string where;  // "leaf '<node>' input '<input>'", for messages
+    std::vector<pybind11::str> slot_keys;
   };
   struct LeafNodePlan {
     pybind11::str key;

@@ -508,6 +508,40 @@ class PyCombiner {
   CompiledGraph compiled_;
 };
 
+// OutputCombiner.__call__(leaf_inputs=None, context=None, *, copy=True). The arguments are read here: pybind11's
+// matching of named arguments costs about as much as the rest of a frame.
+py::dict CallCombiner(PyCombiner& combiner, const py::args& args, const py::kwargs& kwargs) {
+  if (args.size() > 2) {
+    throw py::type_error("OutputCombiner(): takes at most 2 positional arguments (leaf_inputs, context), " +
+                         std::to_string(args.size()) + " given");
+  }
+  py::handle leaf_inputs = args.size() > 0 ? args[0] : py::handle(Py_None);
+  py::handle context = args.size() > 1 ? args[1] : py::handle(Py_None);
+  bool copy = true;
+  for (auto item : kwargs) {
+    const std::string name = py::str(item.first);
+    if (name == "leaf_inputs" && args.size() < 1) {
+      leaf_inputs = item.second;
+    } else if (name == "context" && args.size() < 2) {
+      context = item.second;
+    } else if (name == "copy") {
+      if (!PyBool_Check(item.second.ptr())) throw py::type_error("OutputCombiner(): copy must be a bool");
+      copy = item.second.ptr() == Py_True;
+    } else {
+      throw py::type_error("OutputCombiner(): unexpected or repeated argument '" + name +
+                           "'; the arguments are (leaf_inputs=None, context=None, *, copy=True)");
+    }
+  }
+  std::optional<FrameContext> frame;
+  if (!context.is_none()) {
+    if (!py::isinstance<FrameContext>(context)) {
+      throw py::type_error("OutputCombiner(): context must be a ComputeContext, got " + TypeName(context));
+    }
+    frame = context.cast<const FrameContext&>();
+  }
+  return combiner.Compute(leaf_inputs, frame, copy);
+}
+
 GroupTypeRef Standard(std::string name) { return GroupTypeRef{std::move(name), {}, false}; }
 
 }  // namespace
@@ -686,12 +720,11 @@ PYBIND11_MODULE(teleopbench, m) {
   py::class_<PyCombiner>(m, "OutputCombiner", "The named outputs of a pipeline, compiled into one graph")
       .def(py::init<const py::dict&>(), py::arg("outputs"))
       .def("output", &PyCombiner::Output, py::arg("name"))
-      .def("__call__", &PyCombiner::Compute, py::arg("leaf_inputs") = py::none(), py::arg("context") = py::none(),
-           py::kw_only(), py::arg("copy") = true,
+      .def("__call__", &CallCombiner,
+           "__call__(leaf_inputs=None, context=None, *, copy=True)\n"
            "One frame {leaf: {input: value}} -> {output: TensorGroup}. copy=False returns read-only views of the "
            "engine's output buffers, which the next compute overwrites")
-      .def("execute_pipeline", &PyCombiner::Compute, py::arg("leaf_inputs") = py::none(),
-           py::arg("context") = py::none(), py::kw_only(), py::arg("copy") = true)
+      .def("execute_pipeline", &CallCombiner, "execute_pipeline(leaf_inputs=None, context=None, *, copy=True)")
       .def("compute_batch",
            [](PyCombiner& c, py::handle inputs, py::handle times_ns, py::handle reset, py::handle present,
               py::handle state) { return c.compiled().ComputeBatch(inputs, times_ns, reset, present, ReadState(state)); },

@@ -1,5 +1,6 @@
 #include "python/values.h"
 
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -52,6 +53,27 @@ struct RecordKeys {
 const RecordKeys& Keys() {
   static const RecordKeys* keys = new RecordKeys();
   return *keys;
+}
+
+// Finds the values of `keys` in a small dict in one pass over it (found[k] is nullptr when key k is absent). Keys
+// are first compared by identity: ours are interned, and so are the literal keys of the caller's code. Returns
+// false when the dict holds a key that is not one of `keys`.
+template <std::size_t N>
+bool ReadKeys(PyObject* dict, const std::array<const py::str*, N>& keys, std::array<PyObject*, N>& found) {
+  Py_ssize_t position = 0;
+  PyObject* key = nullptr;
+  PyObject* value = nullptr;
+  while (PyDict_Next(dict, &position, &key, &value)) {
+    std::size_t k = 0;
+    while (k < N && keys[k]->ptr() != key) ++k;
+    if (k == N && PyUnicode_Check(key)) {  // an equal str that is another object
+      k = 0;
+      while (k < N && PyUnicode_Compare(key, keys[k]->ptr()) != 0) ++k;
+    }
+    if (k == N) return false;
+    found[k] = value;
+  }
+  return true;
 }
 
 // A dict had more keys than the known ones it holds: names the first unknown one.
@@ -165,13 +187,11 @@ void WriteJointState(GroupBuffer& buffer, std::size_t index, py::handle value, c
              TypeName(value));
   }
   const RecordKeys& keys = Keys();
-  PyObject* record = value.ptr();
-  PyObject* joints = DictItem(record, keys.joints);
-  PyObject* device_id = DictItem(record, keys.device_id);
-  PyObject* sample_time = DictItem(record, keys.sample_time_ns);
-  if (PyDict_Size(record) != (joints != nullptr) + (device_id != nullptr) + (sample_time != nullptr)) {
-    RefuseUnknownKey(record, {"device_id", "joints", "sample_time_ns"}, at);
+  std::array<PyObject*, 3> record{};  // joints, device_id, sample_time_ns
+  if (!ReadKeys(value.ptr(), {&keys.joints, &keys.device_id, &keys.sample_time_ns}, record)) {
+    RefuseUnknownKey(value.ptr(), {"device_id", "joints", "sample_time_ns"}, at);
   }
+  auto [joints, device_id, sample_time] = record;
   if (joints == nullptr || !PyList_Check(joints)) TB_THROW(at.Key("joints").Text(), ": expected a list of joints");
   const auto num_joints = static_cast<std::size_t>(PyList_GET_SIZE(joints));
   TB_THROW_UNLESS(num_joints <= kMaxJointsPerFrame, at.Key("joints").Text(), ": at most ", kMaxJointsPerFrame,
@@ -188,16 +208,13 @@ void WriteJointState(GroupBuffer& buffer, std::size_t index, py::handle value, c
     const ValuePath joint_at = at.Joint(static_cast<std::ptrdiff_t>(i));
     PyObject* joint = PyList_GET_ITEM(joints, static_cast<Py_ssize_t>(i));
     if (!PyDict_Check(joint)) TB_THROW(joint_at.Text(), ": expected a dict {\"name\": str, \"position\": float}");
-    PyObject* name = DictItem(joint, keys.name);
-    if (name == nullptr || !PyUnicode_Check(name)) TB_THROW(joint_at.Key("name").Text(), ": expected a str");
-    PyObject* position = DictItem(joint, keys.position);
-    if (position == nullptr) TB_THROW(joint_at.Key("position").Text(), " is missing; expected a float");
-    PyObject* velocity = DictItem(joint, keys.velocity);
-    PyObject* effort = DictItem(joint, keys.effort);
-    PyObject* valid = DictItem(joint, keys.valid);
-    if (PyDict_Size(joint) != 2 + (velocity != nullptr) + (effort != nullptr) + (valid != nullptr)) {
+    std::array<PyObject*, 5> items{};  // name, position, velocity, effort, valid
+    if (!ReadKeys(joint, {&keys.name, &keys.position, &keys.velocity, &keys.effort, &keys.valid}, items)) {
       RefuseUnknownKey(joint, {"name", "position", "velocity", "effort", "valid"}, joint_at);
     }
+    auto [name, position, velocity, effort, valid] = items;
+    if (name == nullptr || !PyUnicode_Check(name)) TB_THROW(joint_at.Key("name").Text(), ": expected a str");
+    if (position == nullptr) TB_THROW(joint_at.Key("position").Text(), " is missing; expected a float");
     JointSample& sample = frame.joints[i];
     AssignString(name, sample.name);
     sample.position = ReadFloat(position, joint_at.Key("position"));
@@ -249,29 +266,28 @@ py::array CheckedArray(py::handle value, retarget::DType dtype, const std::vecto
   return array;
 }
 
-void WriteGroup(GroupBuffer& buffer, const GroupType& type, py::handle value, const std::string& where,
-                std::int64_t default_time_ns) {
+std::vector<py::str> SlotKeys(const GroupType& type) {
+  std::vector<py::str> keys;
+  for (const SlotType& slot : type.slots()) keys.push_back(InternedStr(slot.name()));
+  return keys;
+}
+
+void WriteGroup(GroupBuffer& buffer, const GroupType& type, const std::vector<py::str>& slot_keys, py::handle value,
+                const std::string& where, std::int64_t default_time_ns) {
   buffer.set_absent();
   if (value.is_none()) return;
   const ValuePath at{&where};
-  if (py::isinstance<TensorGroup>(value)) {
-    const auto& group = value.cast<const TensorGroup&>();
-    if (!group.present) return;
-    TB_THROW_UNLESS(group.frames_present.is_none(), where, ": expected one frame's group, got TensorGroup '",
-                    group.info->name, "' of a batch");
-    TB_THROW_UNLESS(group.values.size() == type.size(), where, ": expected a group of ", type.size(), " slots (",
-                    type.Describe(), "), got a TensorGroup '", group.info->name, "' of ", group.values.size());
-    for (std::size_t i = 0; i < type.size(); ++i) WriteSlot(buffer, i, group.values[i], at, default_time_ns);
+  // A dict is a record for a one-record group (a joint-state source's input), else slot name -> value.
+  const bool single_record = type.size() == 1 && type.slot(0).kind() == SlotKind::kJointStateFrame;
+  if (single_record && PyDict_Check(value.ptr())) {
+    WriteSlot(buffer, 0, value, at, default_time_ns);
     return;
   }
-  const bool single_record = type.size() == 1 && type.slot(0).kind() == SlotKind::kJointStateFrame;
-  if (PyDict_Check(value.ptr()) && !single_record) {
+  if (PyDict_Check(value.ptr())) {
     std::size_t found = 0;
     for (std::size_t i = 0; i < type.size(); ++i) {
-      PyObject* item = PyDict_GetItemString(value.ptr(), type.slot(i).name().c_str());
-      if (item == nullptr) {
-        continue;
-      }
+      PyObject* item = DictItem(value.ptr(), slot_keys[i]);
+      if (item == nullptr) continue;
       ++found;
       WriteSlot(buffer, i, item, at, default_time_ns);
     }
@@ -290,6 +306,16 @@ void WriteGroup(GroupBuffer& buffer, const GroupType& type, py::handle value, co
         }
       }
     }
+    return;
+  }
+  if (py::isinstance<TensorGroup>(value)) {
+    const auto& group = value.cast<const TensorGroup&>();
+    if (!group.present) return;
+    TB_THROW_UNLESS(group.frames_present.is_none(), where, ": expected one frame's group, got TensorGroup '",
+                    group.info->name, "' of a batch");
+    TB_THROW_UNLESS(group.values.size() == type.size(), where, ": expected a group of ", type.size(), " slots (",
+                    type.Describe(), "), got a TensorGroup '", group.info->name, "' of ", group.values.size());
+    for (std::size_t i = 0; i < type.size(); ++i) WriteSlot(buffer, i, group.values[i], at, default_time_ns);
     return;
   }
   if (type.size() == 1) {

@@ -53,8 +53,13 @@ pybind11::array CheckedArray(pybind11::handle value, retarget::DType dtype, cons
 /// "sample_time_ns"?: int (default `default_time_ns`)}. Arrays must have the slot's shape, and its dtype when they
 /// are numpy arrays (a float64 array in a float32 slot is refused, as upstream refuses it).
 /// @throws tb::Error `<where> slot '<slot>': expected ..., got ...` for a value that does not fit.
-void WriteGroup(retarget::GroupBuffer& buffer, const retarget::GroupType& type, pybind11::handle value,
-                const std::string& where, std::int64_t default_time_ns);
+/// `slot_keys` are the slots' names as Python keys (SlotKeys(type), made once).
+void WriteGroup(retarget::GroupBuffer& buffer, const retarget::GroupType& type,
+                const std::vector<pybind11::str>& slot_keys, pybind11::handle value, const std::string& where,
+                std::int64_t default_time_ns);
+
+/// The slot names of `type` as interned Python keys, for WriteGroup.
+std::vector<pybind11::str> SlotKeys(const retarget::GroupType& type);
 
 /// What every value of one group type shares: the names, made once per graph output.
 struct GroupInfo {
