@@ -660,6 +660,8 @@ PYBIND11_MODULE(teleopbench, m) {
     py::dict attributes;
     attributes["__module__"] = "teleopbench";
     for (const auto& [constant, value] : SignatureOf(kind).constants) attributes[py::str(constant)] = value;
+    // The positional parameters, for the type stub's generator (scripts/gen_python_stub.py) and for help().
+    attributes["_PARAMETERS"] = py::tuple(py::cast(SignatureOf(kind).positional));
     py::object cls = type(kind, py::make_tuple(base), attributes);
     cls.attr("__init__") = py::cpp_function(
         [kind, base_init = base.attr("__init__")](py::object self, py::args args, py::kwargs kwargs) {
