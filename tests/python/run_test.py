@@ -15,6 +15,7 @@ import os
 import subprocess
 import tempfile
 import threading
+import time
 import unittest
 
 import numpy as np
@@ -32,9 +33,9 @@ SEED = 7
 DEFAULT_CONTROL_RATE_HZ = 100
 # t_s is sim time in ns, printed in s: exact to well below a nanosecond.
 SIM_TIME_TOLERANCE_S = 1e-12
-# A Python thread that is never blocked by run() counts far beyond this while a one-second run goes; with the GIL
-# held by the run it could count at most a few times (before and after it).
-MIN_COUNTS_WHILE_RUNNING = 1000
+# The GIL test: a run long enough (about 0.4 s of wall time) that this thread's pauses are small beside it.
+GIL_RUN_DURATION_S = 5.0
+MAX_PAUSE_FRACTION_OF_RUN = 0.5
 
 
 def without_performance(report):
@@ -131,13 +132,26 @@ class RunTest(unittest.TestCase):
             self.assertEqual(os.listdir(work), [])
 
     def test_releases_the_gil(self):
-        counts = 0
-        runner = threading.Thread(target=teleopbench.run, kwargs={"duration": DURATION_S})
+        # While run() is in C++, this thread keeps running: its longest pause is the interpreter's switch interval
+        # (5 ms) and the scheduler's, far below the call's time. A run holding the GIL would pause it for the whole
+        # call.
+        call = {}
+
+        def run_and_time():
+            start = time.monotonic()
+            teleopbench.run(duration=GIL_RUN_DURATION_S)
+            call["wall_s"] = time.monotonic() - start
+
+        runner = threading.Thread(target=run_and_time)
+        longest_pause_s, last = 0.0, time.monotonic()  # before start(), which may wait for the GIL
         runner.start()
         while runner.is_alive():
-            counts += 1
+            now = time.monotonic()
+            longest_pause_s, last = max(longest_pause_s, now - last), now
+        # The pause that ends the loop counts too: a call holding the GIL would end right after it.
+        longest_pause_s = max(longest_pause_s, time.monotonic() - last)
         runner.join()
-        self.assertGreater(counts, MIN_COUNTS_WHILE_RUNNING)
+        self.assertLess(longest_pause_s, MAX_PAUSE_FRACTION_OF_RUN * call["wall_s"])
 
     def test_lists_and_bools_become_flags(self):
         result = teleopbench.run(duration=DURATION_S, device_offset=["elbow_flex=0.1"], strict=True)
