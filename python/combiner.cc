@@ -446,7 +446,7 @@ py::dict CompiledGraph::ComputeBatch(py::handle leaf_inputs, py::handle times_ns
     py::tuple values(result.columns.size());
     for (std::size_t i = 0; i < result.columns.size(); ++i) values[i] = result.columns[i];
     // A batch's group is never "none": its columns are there, and frames_present says which rows hold values.
-    out[result.reader->key()] = py::cast(TensorGroup{result.reader->info(), std::move(values), true, result.present});
+    out[result.reader->key()] = MakeTensorGroup(result.reader->names(), std::move(values), true, result.present);
   }
   return out;
 }

@@ -508,6 +508,18 @@ class PyCombiner {
   CompiledGraph compiled_;
 };
 
+// pybind11's record of ComputeContext, looked up once: a py::cast looks a type up by hashing its name, twice per
+// call with the isinstance check, which cost a sixth of a step.
+const py::detail::type_info* context_type = nullptr;
+
+const FrameContext& ContextOf(py::handle context) {
+  if (!PyObject_TypeCheck(context.ptr(), context_type->type)) {
+    throw py::type_error("OutputCombiner(): context must be a ComputeContext, got " + TypeName(context));
+  }
+  auto* instance = reinterpret_cast<py::detail::instance*>(context.ptr());
+  return *static_cast<const FrameContext*>(instance->get_value_and_holder(context_type).value_ptr());
+}
+
 // OutputCombiner.__call__(leaf_inputs=None, context=None, *, copy=True). The arguments are read here: pybind11's
 // matching of named arguments costs about as much as the rest of a frame.
 py::dict CallCombiner(PyCombiner& combiner, const py::args& args, const py::kwargs& kwargs) {
@@ -533,12 +545,7 @@ py::dict CallCombiner(PyCombiner& combiner, const py::args& args, const py::kwar
     }
   }
   std::optional<FrameContext> frame;
-  if (!context.is_none()) {
-    if (!py::isinstance<FrameContext>(context)) {
-      throw py::type_error("OutputCombiner(): context must be a ComputeContext, got " + TypeName(context));
-    }
-    frame = context.cast<const FrameContext&>();
-  }
+  if (!context.is_none()) frame = ContextOf(context);
   return combiner.Compute(leaf_inputs, frame, copy);
 }
 
@@ -553,42 +560,8 @@ PYBIND11_MODULE(teleopbench, m) {
   namespace retarget = tb::retarget;
   namespace pipeline = tb::pipeline;
   m.doc() = "Isaac Teleop's retargeting graph API on teleopbench's C++ engine (preview; see README.md)";
-  pybind11::register_exception<tb::Error>(m, "Error", PyExc_ValueError);
-
-  py::class_<TensorGroup>(m, "TensorGroup", "One group of values (upstream's TensorGroup): group[i] is slot i")
-      .def_property_readonly("name", [](const TensorGroup& g) { return g.info->name; })
-      .def_property_readonly("is_none", [](const TensorGroup& g) { return !g.present; })
-      .def_property_readonly("slot_names", [](const TensorGroup& g) { return g.info->slot_names; })
-      .def_property_readonly("frames_present", [](const TensorGroup& g) { return g.frames_present; },
-                             "After compute_batch: bool[N], the frames in which the group was present; else None")
-      .def("__len__", [](const TensorGroup& g) { return g.info->slot_names.size(); })
-      .def("__getitem__",
-           [](const TensorGroup& g, py::object key) -> py::object {
-             const std::vector<std::string>& names = g.info->slot_names;
-             std::size_t index = 0;
-             if (py::isinstance<py::str>(key)) {
-               const std::string name = py::str(key);
-               auto it = std::find(names.begin(), names.end(), name);
-               if (it == names.end()) {
-                 throw py::key_error("group '" + g.info->name + "' has no slot '" + name + "'; the slots are " +
-                                     FormatNameList(names));
-               }
-               index = static_cast<std::size_t>(it - names.begin());
-             } else {
-               const auto i = key.cast<std::int64_t>();
-               const auto n = static_cast<std::int64_t>(names.size());
-               if (i < -n || i >= n) {
-                 throw py::index_error("group '" + g.info->name + "' has " + std::to_string(n) + " slots");
-               }
-               index = static_cast<std::size_t>(i < 0 ? i + n : i);
-             }
-             TB_THROW_UNLESS(g.present, "cannot read from absent group '", g.info->name, "'");
-             return g.values[index];
-           })
-      .def("__repr__", [](const TensorGroup& g) {
-        return "TensorGroup('" + g.info->name + "', " +
-               (g.present ? FormatNameList(g.info->slot_names) : std::string("absent")) + ")";
-      });
+  const auto& error = pybind11::register_exception<tb::Error>(m, "Error", PyExc_ValueError);
+  AddTensorGroupType(m, error);
 
   py::class_<Selector>(m, "OutputSelector", "One output of a node (node.output(name))")
       .def_property_readonly("output_name", [](const Selector& s) { return s.output; })
@@ -638,6 +611,7 @@ PYBIND11_MODULE(teleopbench, m) {
       .def_readwrite("graph_time", &FrameContext::graph_time)
       .def_readwrite("reset", &FrameContext::reset)
       .def_readwrite("execution_state", &FrameContext::execution_state);
+  context_type = py::detail::get_type_info(typeid(FrameContext));
 
   py::class_<PySubgraph, std::shared_ptr<PySubgraph>>(m, "RetargeterSubgraph", "A node with its inputs connected")
       .def("output", [](const std::shared_ptr<PySubgraph>& s, const std::string& name) {

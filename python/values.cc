@@ -308,13 +308,12 @@ void WriteGroup(GroupBuffer& buffer, const GroupType& type, const std::vector<py
     }
     return;
   }
-  if (py::isinstance<TensorGroup>(value)) {
-    const auto& group = value.cast<const TensorGroup&>();
+  if (const TensorGroupView group = ReadTensorGroup(value); group.is_group) {
     if (!group.present) return;
-    TB_THROW_UNLESS(group.frames_present.is_none(), where, ": expected one frame's group, got TensorGroup '",
-                    group.info->name, "' of a batch");
+    TB_THROW_UNLESS(!group.is_batch, where, ": expected one frame's group, got TensorGroup '", group.name,
+                    "' of a batch");
     TB_THROW_UNLESS(group.values.size() == type.size(), where, ": expected a group of ", type.size(), " slots (",
-                    type.Describe(), "), got a TensorGroup '", group.info->name, "' of ", group.values.size());
+                    type.Describe(), "), got a TensorGroup '", group.name, "' of ", group.values.size());
     for (std::size_t i = 0; i < type.size(); ++i) WriteSlot(buffer, i, group.values[i], at, default_time_ns);
     return;
   }
@@ -362,9 +361,8 @@ py::object ScalarValue(const GroupBuffer& buffer, std::size_t index) {
 }
 
 OutputReader::OutputReader(const std::string& name, const GroupBuffer& buffer, py::object owner)
-    : key_(name), buffer_(&buffer) {
+    : key_(InternedStr(name)), buffer_(&buffer), names_(buffer.type().name(), buffer.type().SlotNames()) {
   const GroupType& type = buffer.type();
-  info_ = std::make_shared<const GroupInfo>(GroupInfo{type.name(), type.SlotNames()});
   slots_.resize(type.size());
   for (std::size_t i = 0; i < type.size(); ++i) {
     const SlotType& slot = type.slot(i);
@@ -381,7 +379,7 @@ OutputReader::OutputReader(const std::string& name, const GroupBuffer& buffer, p
 }
 
 py::object OutputReader::Read(bool copy) const {
-  if (!buffer_->present()) return py::cast(TensorGroup{info_, py::tuple(), false, py::none()});
+  if (!buffer_->present()) return MakeTensorGroup(names_, py::tuple(), false, py::none());
   const std::size_t num_slots = slots_.size();
   py::tuple values(num_slots);
   for (std::size_t i = 0; i < num_slots; ++i) {
@@ -397,7 +395,7 @@ py::object OutputReader::Read(bool copy) const {
       values[i] = slot.view;
     }
   }
-  return py::cast(TensorGroup{info_, std::move(values), true, py::none()});
+  return MakeTensorGroup(names_, std::move(values), true, py::none());
 }
 
 }  // namespace tb::python

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "python/tensor_group.h"
 #include "retarget/graph/group_buffer.h"
 #include "retarget/graph/tensor_types.h"
 
@@ -61,23 +62,6 @@ void WriteGroup(retarget::GroupBuffer& buffer, const retarget::GroupType& type,
 /// The slot names of `type` as interned Python keys, for WriteGroup.
 std::vector<pybind11::str> SlotKeys(const retarget::GroupType& type);
 
-/// What every value of one group type shares: the names, made once per graph output.
-struct GroupInfo {
-  std::string name;
-  std::vector<std::string> slot_names;
-};
-
-/// One output group, upstream's TensorGroup in shape: `group[0]` (or `group["action_flat"]`) is the first slot's
-/// value, `is_none` is true for an absent optional group (reading a slot of it then raises). After a batch
-/// (OutputCombiner.compute_batch) each slot holds every frame, frame first, and `present` says in which frames the
-/// group was present.
-struct TensorGroup {
-  std::shared_ptr<const GroupInfo> info;
-  pybind11::tuple values;  // one per slot; empty when absent
-  bool present = false;
-  pybind11::object frames_present;  // a batch's bool[N]; None for one frame
-};
-
 /// How one graph output leaves the engine: its name as a Python key, its names, and per array slot the numpy
 /// dtype and shape, made when the OutputCombiner is built.
 class OutputReader {
@@ -91,7 +75,7 @@ class OutputReader {
 
   const pybind11::str& key() const { return key_; }
   const retarget::GroupBuffer& buffer() const { return *buffer_; }
-  const std::shared_ptr<const GroupInfo>& info() const { return info_; }
+  const GroupNames& names() const { return names_; }
 
  private:
   struct SlotReader {
@@ -102,7 +86,7 @@ class OutputReader {
 
   pybind11::str key_;
   const retarget::GroupBuffer* buffer_;
-  std::shared_ptr<const GroupInfo> info_;
+  GroupNames names_;
   std::vector<SlotReader> slots_;
 };
 
