@@ -58,6 +58,36 @@ tb_add_test(cli_tests
   LIBS tb::cli
   LABELS cli)
 
+# The environment a python3 that imports the sanitized module needs (TB_SANITIZE; empty otherwise). python3 is not
+# built with -fsanitize, so the module's ASan and UBSan runtimes are not loaded first, and ASan refuses to start
+# ("ASan runtime does not come first in initial library list"): they are preloaded. LeakSanitizer is off for these
+# processes only: CPython does not free everything it allocated at exit (interned objects, module state), which
+# LeakSanitizer would report as leaks of python3's, not of ours. Every other report still aborts the process.
+# tb_python_testable: whether the module can be tested here (not in a sanitized build by another compiler than GCC,
+# whose runtimes to preload are not known here).
+set(tb_python_sanitizer_env "")
+set(tb_python_testable ${TB_PYTHON_MODULE})
+if(TB_PYTHON_MODULE AND TB_SANITIZE AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  message(WARNING "TB_SANITIZE with ${CMAKE_CXX_COMPILER_ID}: the Python module is built but not tested (the Python "
+                  "tests preload GCC's libasan.so and libubsan.so)")
+  set(tb_python_testable OFF)
+elseif(TB_PYTHON_MODULE AND TB_SANITIZE)
+  set(tb_sanitizer_runtimes "")
+  foreach(runtime libasan.so libubsan.so)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${runtime}
+                    OUTPUT_VARIABLE runtime_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT IS_ABSOLUTE "${runtime_path}" OR NOT EXISTS "${runtime_path}")
+      message(FATAL_ERROR "${CMAKE_CXX_COMPILER} -print-file-name=${runtime} gave '${runtime_path}', not a file: "
+                          "the Python tests of a sanitized build preload it")
+    endif()
+    list(APPEND tb_sanitizer_runtimes ${runtime_path})
+  endforeach()
+  list(JOIN tb_sanitizer_runtimes ":" tb_sanitizer_preload)
+  set(tb_python_sanitizer_env "LD_PRELOAD=${tb_sanitizer_preload}"
+                              "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1"
+                              "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
 # Shell smoke tests of the installed-style executable (MuJoCo's testspeed_test.sh idea).
 add_test(NAME cli_smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
@@ -125,12 +155,14 @@ add_subdirectory(devices_mcap)
 
 # The Python module's tests: every tests/python/*_test.py is the test python_<name without _test> (label python),
 # run with Debian's python3 unittest (the interpreter the module was built for), only when the module is built. A new
-# test file needs no edit here: CONFIGURE_DEPENDS makes the build re-run the glob.
-if(TB_PYTHON_MODULE)
+# test file needs no edit here: CONFIGURE_DEPENDS makes the build re-run the glob. In a sanitized build they run with
+# tb_python_sanitizer_env (above): the module is sanitized, python3 is not.
+if(tb_python_testable)
   file(GLOB tb_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/*_test.py)
   # TB_CLI: the teleopbench binary, whose `run` run_test.py compares teleopbench.run() with.
   set(tb_python_test_environment "PYTHONPATH=$<TARGET_FILE_DIR:teleopbench_python>"
                                  "TB_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "TB_CLI=$<TARGET_FILE:teleopbench>")
+  list(APPEND tb_python_test_environment ${tb_python_sanitizer_env})
   foreach(test_file IN LISTS tb_python_tests)
     get_filename_component(test_module ${test_file} NAME_WE)
     string(REGEX REPLACE "_test$" "" test_name ${test_module})
