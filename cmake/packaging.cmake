@@ -1,5 +1,5 @@
 # Debian packages through CPack: `cpack -G DEB` in a build directory writes
-#   teleopbench_<version>_<arch>.deb      the binary and its data (the Runtime install component), and
+#   teleopbench_<version>_<arch>.deb      the binary, its data and the Python module (the Runtime install component),
 #   teleopbench-dev_<version>_<arch>.deb  the headers, static libraries, CMake config and .pc files (Development),
 # both installing under /usr. tests/install/deb_package_test.sh builds, installs and runs them.
 set(TB_PACKAGE_MAINTAINER "teleopbench maintainers <maintainers@users.noreply.teleopbench.example>"
@@ -24,6 +24,16 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME teleopbench)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "libosmesa6, gnuplot-nox")
+# The Python module (python/CMakeLists.txt installs it under lib/python3/dist-packages) links no libpython, so
+# dpkg-shlibdeps sees only the C and C++ libraries. Added by hand: the Python it was built for (a module named
+# teleopbench.cpython-311-<arch>.so loads only in Python 3.11, hence the range, written as dh_python3 writes it) and
+# NumPy, whose arrays the module takes and returns.
+if(TB_PYTHON_MODULE)
+  math(EXPR tb_python_next_minor "${Python_VERSION_MINOR} + 1")
+  string(APPEND CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS
+         ", python3 (>= ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}~)"
+         ", python3 (<< ${Python_VERSION_MAJOR}.${tb_python_next_minor}), python3-numpy")
+endif()
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "libegl1, libegl-mesa0, libgl1-mesa-dri")
 # Each description's first line is its package's synopsis (CPACK_PACKAGE_DESCRIPTION_SUMMARY is left unset: CPack
 # would put it in front of both).

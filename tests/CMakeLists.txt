@@ -99,14 +99,19 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.
 set_tests_properties(install PROPERTIES LABELS cli)
 # The install as an embeddable package: the installed headers stay free of MuJoCo/GL outside sim/, and
 # tests/install/consumer builds and runs against the installed tree through find_package and through pkg-config.
+# With the Python module, both also import the installed module and compute a frame (tests/install/python_frame.py).
+set(tb_install_python - -)
+if(tb_python_testable)
+  set(tb_install_python ${TB_PYTHON_EXECUTABLE} ${TB_PYTHON_INSTALL_DIR})
+endif()
 add_test(NAME install_embed
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/embed_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CXX_COMPILER})
+                 ${CMAKE_CXX_COMPILER} ${tb_install_python} ${tb_python_sanitizer_env})
 set_tests_properties(install_embed PROPERTIES LABELS install TIMEOUT 300)
 # The .deb packages (cpack -G DEB), installed, run and removed; skipped in a sanitized build (they are Release's).
 add_test(NAME package_deb
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CXX_COMPILER} ${PROJECT_VERSION} $<BOOL:${TB_SANITIZE}>)
+                 ${CMAKE_CXX_COMPILER} ${PROJECT_VERSION} $<BOOL:${TB_SANITIZE}> ${tb_install_python})
 set_tests_properties(package_deb PROPERTIES LABELS "install;package" SKIP_RETURN_CODE 77 TIMEOUT 300)
 # The repository's scenario suite (tests/scenarios) through `teleopbench test --junit`, as CI runs it.
 add_test(NAME scenario_suite

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# `cpack -G DEB` gives two working Debian packages: teleopbench (the binary and its data) and teleopbench-dev (the
-# embeddable libraries). Builds them, checks their control fields and contents, installs them, runs the packaged
-# `teleopbench --version` and a short default `teleopbench run` from an empty folder, builds and runs the consumer
-# project against the packaged development files, and uninstalls them.
+# `cpack -G DEB` gives two working Debian packages: teleopbench (the binary, its data and the Python module when it
+# is built) and teleopbench-dev (the embeddable libraries). Builds them, checks their control fields and contents,
+# installs them, runs the packaged `teleopbench --version` and a short default `teleopbench run` from an empty folder,
+# imports the packaged Python module and computes a frame with it, builds and runs the consumer project against the
+# packaged development files, and uninstalls them.
 #
 # Installing: as root with no teleopbench package already on the machine (CI), with dpkg -i, which also proves that
 # the declared dependencies are satisfiable, then dpkg -r. Otherwise (not root, or someone's teleopbench package is
@@ -11,7 +12,10 @@
 #
 # The packages are made from the Release build; a sanitized build exits 77 (skipped).
 #
-#   bash tests/install/deb_package_test.sh <build dir> <source dir> <c++ compiler> <version> <sanitized: 0|1>
+#   bash tests/install/deb_package_test.sh <build dir> <source dir> <c++ compiler> <version> <sanitized: 0|1> \
+#     <python3 | -> <module folder>
+# <python3> is the interpreter the Python module was built for, - when it was not built; <module folder> is where it
+# is installed, relative to the prefix (TB_PYTHON_INSTALL_DIR).
 # shellcheck source-path=SCRIPTDIR source=../support/cli_test_lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" package_deb
 build=$1
@@ -19,6 +23,8 @@ source=$2
 cxx=$3
 version=$4
 sanitized=$5
+python=$6
+python_dir=$7
 
 if [[ $sanitized == 1 ]]; then
   echo "package_deb: SKIP: this is a sanitized build; the .deb is made and tested from the Release build (build/)"
@@ -48,6 +54,12 @@ runtime_depends=$(field "$runtime_deb" Depends)
 for package in libmujoco2.2.2 libyaml-cpp0.7 liburdfdom-model3.0 libavcodec59 libnlopt0 libstdc++6 libosmesa6 gnuplot-nox; do
   [[ ", $runtime_depends," == *", $package"[\ ,]* ]] || fail "teleopbench does not depend on $package: $runtime_depends"
 done
+# The Python module links no libpython, so these two are declared by hand (cmake/packaging.cmake).
+if [[ $python != - ]]; then
+  for package in python3 python3-numpy; do
+    [[ ", $runtime_depends," == *", $package"[\ ,]* ]] || fail "teleopbench does not depend on $package: $runtime_depends"
+  done
+fi
 dev_depends=$(field "$dev_deb" Depends)
 for package in "teleopbench (= $version)" libeigen3-dev liburdfdom-dev libyaml-cpp-dev libmujoco-dev libavcodec-dev; do
   [[ ", $dev_depends," == *", $package,"* ]] || fail "teleopbench-dev does not depend on $package: $dev_depends"
@@ -64,6 +76,10 @@ for file in ./usr/include/teleopbench/retarget/graph/graph.h ./usr/lib/cmake/tel
   ./usr/lib/pkgconfig/teleopbench.pc ./usr/lib/libtb_retarget.a; do
   grep -qxF "$file" "$work/dev.files" || fail "teleopbench-dev does not hold $file"
 done
+if [[ $python != - ]]; then
+  grep -qE "^\./usr/$python_dir/teleopbench\.[^/]*\.so$" "$work/runtime.files" ||
+    fail "teleopbench does not hold the Python module in /usr/$python_dir: $(grep -m3 python "$work/runtime.files")"
+fi
 ! grep -q '^./usr/include/' "$work/runtime.files" || fail "teleopbench holds headers"
 ! grep -q '^./usr/bin/' "$work/dev.files" || fail "teleopbench-dev holds executables"
 
@@ -111,6 +127,17 @@ for key in ("scene", "stream", "pipeline"):
     assert os.path.realpath(configuration[key]).startswith(share), (key, configuration[key], share)
 PY
 
+# The packaged Python module: installed under /usr, Debian's python3 finds it with no PYTHONPATH.
+python_note=""
+if [[ $python != - ]]; then
+  site=$root/usr/$python_dir
+  python_path=()
+  if [[ -n $root ]]; then python_path=(PYTHONPATH="$site"); fi
+  env "${python_path[@]}" "$python" "$source/tests/install/python_frame.py" "$site" >"$work/python.out" 2>&1 ||
+    fail "the packaged Python module: $(tail -5 "$work/python.out")"
+  python_note="; $(cat "$work/python.out")"
+fi
+
 # 6. Embed against the packaged development files (under /usr: no CMAKE_PREFIX_PATH at all).
 prefix_args=()
 if [[ -n $root ]]; then prefix_args=(-DCMAKE_PREFIX_PATH="$root/usr"); fi
@@ -131,4 +158,4 @@ if [[ $installed_by_us == 1 ]]; then
   [[ ! -e /usr/bin/teleopbench && ! -e /usr/lib/cmake/teleopbench ]] || fail "dpkg -r left files behind"
 fi
 
-echo "package_deb: OK ($mode; $(basename "$runtime_deb") $(du -k "$runtime_deb" | cut -f1) KiB, $(basename "$dev_deb") $(du -k "$dev_deb" | cut -f1) KiB)"
+echo "package_deb: OK ($mode; $(basename "$runtime_deb") $(du -k "$runtime_deb" | cut -f1) KiB, $(basename "$dev_deb") $(du -k "$dev_deb" | cut -f1) KiB$python_note)"

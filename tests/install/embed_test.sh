@@ -6,14 +6,22 @@
 #   2. configures, builds and runs tests/install/consumer with find_package(teleopbench) (CMAKE_PREFIX_PATH), and
 #      checks that the retarget-only program does not link MuJoCo;
 #   3. builds the same program with one c++ line through `pkg-config --cflags --libs teleopbench-retarget`, and the
-#      follower program through `pkg-config ... teleopbench`, and runs both.
+#      follower program through `pkg-config ... teleopbench`, and runs both;
+#   4. when the Python module was built: imports it from the prefix's site-packages (and nowhere else) and computes
+#      one pipeline frame (tests/install/python_frame.py).
 #
-#   bash tests/install/embed_test.sh <build dir> <source dir> <c++ compiler>
+#   bash tests/install/embed_test.sh <build dir> <source dir> <c++ compiler> <python3 | -> <module folder> [NAME=VALUE...]
+# <python3> is the interpreter the module was built for, - when it was not built; <module folder> is where it is
+# installed, relative to the prefix (TB_PYTHON_INSTALL_DIR); NAME=VALUE... is the environment python3 needs for it
+# (a sanitized build's preloaded runtimes).
 # shellcheck source-path=SCRIPTDIR source=../support/cli_test_lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" install_embed
 build=$1
 source=$2
 cxx=$3
+python=$4
+python_dir=$5
+python_env=("${@:6}")
 
 prefix=$work/prefix
 cmake --install "$build" --prefix "$prefix" >"$work/install.log" || fail "cmake --install: $(tail -3 "$work/install.log")"
@@ -83,4 +91,14 @@ fi
   fail "pkg-config build of so101_follower_step: $(head -5 "$work/pc_step.err")"
 "$work/pc_step" "$scene" >"$work/pc_step.out" 2>&1 || fail "pkg-config so101_follower_step: $(cat "$work/pc_step.out")"
 
-echo "install_embed: OK ($count headers; $(cat "$work/frame.out"))"
+# 4. The Python module, from the prefix.
+python_note="no Python module"
+if [[ $python != - ]]; then
+  site=$prefix/$python_dir
+  compgen -G "$site/teleopbench.*.so" >/dev/null || fail "the Python module is not installed in $python_dir"
+  (cd "$work" && env "${python_env[@]}" PYTHONPATH="$site" "$python" "$source/tests/install/python_frame.py" "$site") \
+    >"$work/python.out" 2>&1 || fail "the installed Python module: $(tail -5 "$work/python.out")"
+  python_note=$(cat "$work/python.out")
+fi
+
+echo "install_embed: OK ($count headers; $(cat "$work/frame.out"); $python_note)"
