@@ -13,6 +13,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -33,9 +34,9 @@ SEED = 7
 DEFAULT_CONTROL_RATE_HZ = 100
 # t_s is sim time in ns, printed in s: exact to well below a nanosecond.
 SIM_TIME_TOLERANCE_S = 1e-12
-# The GIL test: a run long enough (about 0.4 s of wall time) that this thread's pauses are small beside it.
-GIL_RUN_DURATION_S = 5.0
-MAX_PAUSE_FRACTION_OF_RUN = 0.5
+# The GIL test: a run of about a second, and a switch interval no run reaches.
+GIL_RUN_DURATION_S = 10.0
+NEVER_SWITCH_S = 1000.0
 
 
 def without_performance(report):
@@ -132,26 +133,31 @@ class RunTest(unittest.TestCase):
             self.assertEqual(os.listdir(work), [])
 
     def test_releases_the_gil(self):
-        # While run() is in C++, this thread keeps running: its longest pause is the interpreter's switch interval
-        # (5 ms) and the scheduler's, far below the call's time. A run holding the GIL would pause it for the whole
-        # call.
-        call = {}
+        # With the interpreter never forcing a switch (a huge switch interval), the GIL changes hands only when its
+        # holder lets it go: this thread does at every step of its loop (time.sleep(0)), the runner's Python code
+        # never does. So this thread can count while the runner is between its two notes of the count only if the
+        # call itself lets the GIL go; a call holding it leaves the count unchanged, however the machine is loaded.
+        counts = {}
+        state = {"count": 0, "done": False}
 
-        def run_and_time():
-            start = time.monotonic()
+        def run_between_counts():
+            counts["before"] = state["count"]
             teleopbench.run(duration=GIL_RUN_DURATION_S)
-            call["wall_s"] = time.monotonic() - start
+            counts["after"] = state["count"]
+            state["done"] = True
 
-        runner = threading.Thread(target=run_and_time)
-        longest_pause_s, last = 0.0, time.monotonic()  # before start(), which may wait for the GIL
-        runner.start()
-        while runner.is_alive():
-            now = time.monotonic()
-            longest_pause_s, last = max(longest_pause_s, now - last), now
-        # The pause that ends the loop counts too: a call holding the GIL would end right after it.
-        longest_pause_s = max(longest_pause_s, time.monotonic() - last)
-        runner.join()
-        self.assertLess(longest_pause_s, MAX_PAUSE_FRACTION_OF_RUN * call["wall_s"])
+        switch_interval = sys.getswitchinterval()
+        sys.setswitchinterval(NEVER_SWITCH_S)
+        try:
+            runner = threading.Thread(target=run_between_counts)
+            runner.start()
+            while not state["done"]:
+                state["count"] += 1
+                time.sleep(0)  # lets the GIL go
+            runner.join()
+        finally:
+            sys.setswitchinterval(switch_interval)
+        self.assertGreater(counts["after"] - counts["before"], 0)
 
     def test_lists_and_bools_become_flags(self):
         result = teleopbench.run(duration=DURATION_S, device_offset=["elbow_flex=0.1"], strict=True)
