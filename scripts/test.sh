@@ -2,7 +2,8 @@
 # The README's test command and what CI runs (.ci/run): installs the dependencies, then builds and tests twice:
 #   1. Release with warnings as errors (build/), the configuration users and benchmarks run;
 #   2. Debug with AddressSanitizer + UndefinedBehaviorSanitizer (build-asan/), which catches the memory and UB bugs a
-#      Release run hides. Benchmarks are off there: sanitized timings mean nothing and they only cost build time.
+#      Release run hides. Benchmarks are off there: sanitized timings mean nothing and they only cost build time;
+#      so are the tests labelled release_only (below).
 #
 # Usage: scripts/test.sh [--no-asan] [--no-setup] [--no-fuzz]
 #   --no-asan   skip the sanitizer pass (quick local iteration)
@@ -105,7 +106,9 @@ if [ "$run_asan" -eq 1 ]; then
   cmake --build build-asan -j2
 
   banner "ASan+UBSan: ctest"
-  ctest --test-dir build-asan --output-on-failure --no-tests=error -j2
+  # -LE release_only: tests that run no code of ours the other sanitized tests do not, and cost minutes here (tune,
+  # report_html, layering; tests/CMakeLists.txt says why for each). The Release pass above runs them.
+  ctest --test-dir build-asan --output-on-failure --no-tests=error -j2 -LE release_only
 else
   banner "ASan+UBSan: skipped (--no-asan)"
 fi

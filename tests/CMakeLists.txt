@@ -118,9 +118,18 @@ add_test(NAME scenario_suite
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_command_test.sh $<TARGET_FILE:teleopbench>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(scenario_suite PROPERTIES LABELS "cli;scenarios")
-# teleopbench tune against sim (label tune: about 40 s; longer under the sanitizers).
+# Label release_only: a test that scripts/test.sh leaves out of the sanitized pass (ctest -LE release_only): it
+# feeds no outside input to our code, almost all the code it runs is run sanitized by other tests, and it costs
+# minutes there. Every test that feeds outside input to our code (files, flags, recordings, a bus) stays in both.
+# teleopbench tune against sim (label tune: about 40 s; about 4 min under the sanitizers). release_only: each of its
+# evaluations is a `teleopbench run` of a scenario (run_smoke, scenario_suite, ClosedLoopTest run those sanitized);
+# what is tune's own (the optimiser loop around NLopt, its two workers, writing tune.json and history.csv) is left
+# to the Release pass. Its flags and scenario reading are tune_flags, which runs in both passes.
 add_test(NAME tune COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tune_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
-set_tests_properties(tune PROPERTIES LABELS "cli;tune")
+set_tests_properties(tune PROPERTIES LABELS "cli;tune;release_only")
+add_test(NAME tune_flags
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tune_flags_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tune_flags PROPERTIES LABELS "cli;tune")
 # run --realtime on the emulated SO-101 bus with live parameter changes (about 5 s of wall clock).
 add_test(NAME realtime COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/realtime_test.sh $<TARGET_FILE:teleopbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(realtime PROPERTIES LABELS "cli;devices")
@@ -145,6 +154,9 @@ set_tests_properties(hostile_input PROPERTIES LABELS cli TIMEOUT 120)
 add_test(NAME layering COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh ${PROJECT_SOURCE_DIR})
 # The check checks itself: known-good and known-bad trees, so a rule that stopped matching cannot pass silently.
 add_test(NAME layering_self_test COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layering.sh --self-test)
+# release_only (see tune above): a shell script over the source tree; no compiled code runs, so the sanitized pass
+# would repeat the Release pass's result exactly.
+set_tests_properties(layering layering_self_test PROPERTIES LABELS release_only)
 
 add_subdirectory(kinematics)
 add_subdirectory(loop)

@@ -3,7 +3,7 @@
 # is undone to within 0.01 of the truth, the lead of a JointLeadCompensator tuned against 80 ms of injected latency
 # lands within 20 ms of 80 ms and lowers the RMSE it was tuned on, the LEAP Hand's scaling factor halves its
 # fingertip error, the same seed gives the same bits, Ctrl-C keeps
-# the best so far, the best parameters load back into a run, and bad flags are named.
+# the best so far, and the best parameters load back into a run. Bad flags: tune_flags_test.sh.
 #
 #   bash tests/cli/tune_test.sh <teleopbench binary> <source dir>
 source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_lib.sh" tune "$@"
@@ -92,19 +92,4 @@ tune = json.load(open(sys.argv[1]))
 assert tune["stopped"] is True and 0 < tune["evaluations"] < 1000, tune
 PY
 
-# Errors name the flag.
-expect() {
-  local name=$1 text=$2
-  shift 2
-  local rc=0
-  "$bin" tune "$@" >$name.out 2>&1 || rc=$?
-  [[ $rc -eq 2 ]] || fail "$name: expected exit 2, got $rc: $(cat $name.out)"
-  grep -qF -- "$text" $name.out || fail "$name: does not say '$text': $(cat $name.out)"
-}
-scenario=$src/tests/tune/latency_80ms.yaml
-expect no_range "--param 'lead.lead_s': expected NAME=LO:HI" "$scenario" --param lead.lead_s
-expect empty_box "LO must be below HI" "$scenario" --param lead.lead_s=0.2:0.1
-expect not_a_parameter "'leadtime' is neither a run flag nor a pipeline parameter" "$scenario" --param leadtime=0:1
-expect method "--method must be one of [bobyqa, neldermead, crs2, mlsl]" "$scenario" --param lead.lead_s=0:1 --method sgd
-expect objective "tune: --objective" "$scenario" --param lead.lead_s=0:1 --objective "a b"
 echo "tune: OK"
