@@ -5,13 +5,11 @@ absent in some frames, two outputs' worth of groups); a bad input is refused bef
 Run by ctest (python_compute_batch) with PYTHONPATH=<build>/python and TB_SOURCE_DIR=<repository>.
 """
 
-import sys
-import threading
-import time
 import unittest
 
 import numpy as np
 
+import gil_probe
 import teleopbench
 from franka_stack_pipeline_test import (FRAME_NS, NUM_HAND_JOINTS, build_franka_stack_pipeline, controller, hand)
 from so101_joint_pipeline_test import SO101_JOINTS, build_so101_joint_pipeline, leader_frame
@@ -20,7 +18,6 @@ RANDOM_SEED = 20261218
 NUM_FRAMES = 500
 FRAME_PERIOD_NS = 10_000_000
 GIL_BATCH_FRAMES = 2_000_000  # about 0.2 s of frames
-NEVER_SWITCH_S = 1000.0
 
 
 def running(t_ns, reset=False):
@@ -72,32 +69,10 @@ class So101BatchTest(unittest.TestCase):
 
 
     def test_the_frames_run_without_the_gil(self):
-        # As run_test's GIL test: with no forced switches, this thread counts between the runner's two notes only if
-        # compute_batch lets the GIL go while its frames run.
         pipeline = build_so101_joint_pipeline()
         positions = np.zeros((GIL_BATCH_FRAMES, len(SO101_JOINTS)))
         inputs, times = so101_batch(positions), np.arange(GIL_BATCH_FRAMES, dtype=np.int64)
-        counts = {}
-        state = {"count": 0, "done": False}
-
-        def batch_between_counts():
-            counts["before"] = state["count"]
-            pipeline.compute_batch(inputs, times)
-            counts["after"] = state["count"]
-            state["done"] = True
-
-        switch_interval = sys.getswitchinterval()
-        sys.setswitchinterval(NEVER_SWITCH_S)
-        try:
-            runner = threading.Thread(target=batch_between_counts)
-            runner.start()
-            while not state["done"]:
-                state["count"] += 1
-                time.sleep(0)  # lets the GIL go
-            runner.join()
-        finally:
-            sys.setswitchinterval(switch_interval)
-        self.assertGreater(counts["after"] - counts["before"], 0)
+        self.assertGreater(gil_probe.counts_during(lambda: pipeline.compute_batch(inputs, times)), 0)
 
 
 class FrankaBatchTest(unittest.TestCase):

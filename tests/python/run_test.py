@@ -13,14 +13,12 @@ import json
 import math
 import os
 import subprocess
-import sys
 import tempfile
-import threading
-import time
 import unittest
 
 import numpy as np
 
+import gil_probe
 import teleopbench
 
 SOURCE_DIR = os.environ.get("TB_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -34,9 +32,8 @@ SEED = 7
 DEFAULT_CONTROL_RATE_HZ = 100
 # t_s is sim time in ns, printed in s: exact to well below a nanosecond.
 SIM_TIME_TOLERANCE_S = 1e-12
-# The GIL test: a run of about a second, and a switch interval no run reaches.
+# The GIL test's run: 0.2-1 s of wall time.
 GIL_RUN_DURATION_S = 10.0
-NEVER_SWITCH_S = 1000.0
 
 
 def without_performance(report):
@@ -133,31 +130,7 @@ class RunTest(unittest.TestCase):
             self.assertEqual(os.listdir(work), [])
 
     def test_releases_the_gil(self):
-        # With the interpreter never forcing a switch (a huge switch interval), the GIL changes hands only when its
-        # holder lets it go: this thread does at every step of its loop (time.sleep(0)), the runner's Python code
-        # never does. So this thread can count while the runner is between its two notes of the count only if the
-        # call itself lets the GIL go; a call holding it leaves the count unchanged, however the machine is loaded.
-        counts = {}
-        state = {"count": 0, "done": False}
-
-        def run_between_counts():
-            counts["before"] = state["count"]
-            teleopbench.run(duration=GIL_RUN_DURATION_S)
-            counts["after"] = state["count"]
-            state["done"] = True
-
-        switch_interval = sys.getswitchinterval()
-        sys.setswitchinterval(NEVER_SWITCH_S)
-        try:
-            runner = threading.Thread(target=run_between_counts)
-            runner.start()
-            while not state["done"]:
-                state["count"] += 1
-                time.sleep(0)  # lets the GIL go
-            runner.join()
-        finally:
-            sys.setswitchinterval(switch_interval)
-        self.assertGreater(counts["after"] - counts["before"], 0)
+        self.assertGreater(gil_probe.counts_during(lambda: teleopbench.run(duration=GIL_RUN_DURATION_S)), 0)
 
     def test_lists_and_bools_become_flags(self):
         result = teleopbench.run(duration=DURATION_S, device_offset=["elbow_flex=0.1"], strict=True)
