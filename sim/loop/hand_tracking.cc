@@ -157,7 +157,10 @@ std::vector<std::string> HandTracking::hand_names() const {
 
 const scoring::HandSeries& HandTracking::series(std::size_t h) const { return hands_.at(h)->series; }
 
-void HandTracking::Clear() { num_ticks_ = 0; }
+void HandTracking::Clear() {
+  num_ticks_ = 0;
+  for (auto& hand : hands_) hand->series.num_ticks = 0;
+}
 
 void HandTracking::Record() {
   TB_THROW_UNLESS(num_ticks_ < capacity_, "loop::HandTracking::Record(): the series are full (", capacity_,
@@ -167,6 +170,7 @@ void HandTracking::Record() {
     const retarget::DexHandRetargeter& node = *hand->node;
     scoring::HandSeries& series = hand->series;
     const std::size_t fingers = series.fingers.size();
+    series.num_ticks = num_ticks_;  // the series stay sized for the capacity: ScoreHand reads the first num_ticks
     series.solved[k] = node.last_frame_solved() ? 1 : 0;
     const auto& keypoints = node.last_keypoints();  // wrist-relative, in the robot hand's base frame (m)
     const double scaling = node.retargeting().optimizer().scaling_factor();
@@ -194,7 +198,6 @@ std::vector<scoring::HandScores> HandTracking::Compute(const sim::Data& backgrou
   for (auto& hand : hands_) {
     scoring::HandSeries& series = hand->series;
     const std::size_t values = 3 * series.fingers.size();
-    series.num_ticks = num_ticks_;
     series.command_tips.assign(num_ticks_ * values, 0.0);
     series.follower_tips.assign(num_ticks_ * values, 0.0);
     hand->tips.SetBackground(background);
@@ -207,12 +210,7 @@ std::vector<scoring::HandScores> HandTracking::Compute(const sim::Data& backgrou
       hand->tips.Compute(joints, q, hand->scratch);
       std::copy(hand->scratch.begin(), hand->scratch.end(), series.follower_tips.begin() + at);
     }
-    // ScoreHand reads exactly num_ticks of each series: the preallocated ones are cut to the run (a copy).
-    scoring::HandSeries run = series;
-    run.solved.resize(num_ticks_);
-    run.target.resize(num_ticks_ * values);
-    run.human_pinch_m.resize(num_ticks_ * series.fingers.size());
-    scores.push_back(scoring::ScoreHand(run, first_tick, thresholds_));
+    scores.push_back(scoring::ScoreHand(series, first_tick, thresholds_));
   }
   return scores;
 }

@@ -35,12 +35,17 @@ HandScores ScoreHand(const HandSeries& series, std::size_t first_tick, const Pin
   const std::size_t ticks = series.num_ticks;
   TB_THROW_UNLESS(series.links.size() == fingers, "scoring::ScoreHand(): hand '", series.hand, "': ", fingers,
                   " fingers but ", series.links.size(), " links");
-  TB_THROW_UNLESS(series.solved.size() == ticks && series.target.size() == ticks * fingers * 3 &&
-                      series.command_tips.size() == ticks * fingers * 3 &&
-                      series.follower_tips.size() == ticks * fingers * 3 &&
-                      series.human_pinch_m.size() == ticks * fingers,
-                  "scoring::ScoreHand(): hand '", series.hand, "': a series does not hold ", ticks, " ticks of ",
-                  fingers, " fingers");
+  // At least num_ticks ticks: the loop's series are sized for its capacity, and the ticks after the run are not read.
+  const auto check_length = [&](std::size_t size, const char* name, std::size_t per_tick) {
+    TB_THROW_UNLESS(size >= ticks * per_tick, "scoring::ScoreHand(): hand '", series.hand, "': series '", name,
+                    "' holds ", size, " values; ", ticks, " ticks of ", fingers, " fingers need ",
+                    ticks * per_tick);
+  };
+  check_length(series.solved.size(), "solved", 1);
+  check_length(series.target.size(), "target", fingers * 3);
+  check_length(series.command_tips.size(), "command_tips", fingers * 3);
+  check_length(series.follower_tips.size(), "follower_tips", fingers * 3);
+  check_length(series.human_pinch_m.size(), "human_pinch_m", fingers);
   HandScores scores{.hand = series.hand, .node = series.node, .pinch_thresholds = thresholds};
   std::vector<std::size_t> scored;
   for (std::size_t k = first_tick; k < ticks; ++k) {

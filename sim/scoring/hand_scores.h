@@ -28,12 +28,14 @@ struct PinchThresholds {
 };
 
 /// One hand's run, tick by tick, for fingers f = 0 .. F-1. Pinches are scored against finger 0 when it is the thumb.
+/// The series hold at least num_ticks ticks: the closed loop sizes them for its whole capacity once, and only the
+/// first num_ticks (those recorded) are read.
 struct HandSeries {
   std::string hand;                  ///< the report's key: "left", "right", or the node's name
   std::string node;                  ///< the retargeter node
   std::vector<std::string> fingers;  ///< "thumb", "index", "middle", "ring", "little"
   std::vector<std::string> links;    ///< each finger's robot fingertip link
-  std::size_t num_ticks = 0;
+  std::size_t num_ticks = 0;        ///< the ticks recorded: the series' first num_ticks are the run
   std::vector<std::uint8_t> solved;  ///< per tick: the retargeter solved a frame (else it output zeros: no target)
   std::vector<double> target;        ///< ticks x F x 3 (m): the retargeting targets
   std::vector<double> command_tips;  ///< ticks x F x 3: the fingertips at the commanded joints
@@ -74,8 +76,8 @@ struct HandScores {
   std::vector<PinchScores> pinches;  ///< per non-thumb finger, when finger 0 is the thumb
 };
 
-/// Scores `series` from tick `first_tick` on.
-/// @throws std::exception if a series' length does not match num_ticks and the fingers, or a value is not finite.
+/// Scores `series` from tick `first_tick` to num_ticks; values after num_ticks ticks are not read.
+/// @throws std::exception if a series is shorter than num_ticks ticks of the fingers, or a value is not finite.
 HandScores ScoreHand(const HandSeries& series, std::size_t first_tick, const PinchThresholds& thresholds = {});
 
 }  // namespace tb::scoring

@@ -114,12 +114,38 @@ TEST(HandScoresTest, WithoutAThumbNothingIsAPinch) {
   EXPECT_TRUE(ScoreHand(s, 0).pinches.empty());
 }
 
+TEST(HandScoresTest, OnlyTheFirstNumTicksAreRead) {
+  // The closed loop's series are sized for its capacity: ticks after num_ticks hold whatever, and are not scored.
+  HandSeries s = TwoFingers(2);
+  SetPoint(s.follower_tips, 1, 1, {0.0, 0.004, 0.0});
+  const HandScores exact = ScoreHand(s, 0);
+  HandSeries longer = TwoFingers(3);
+  longer.num_ticks = 2;
+  SetPoint(longer.follower_tips, 1, 1, {0.0, 0.004, 0.0});
+  SetPoint(longer.follower_tips, 2, 1, {1.0, 0.0, 0.0});  // after the run: would be a 1 m error
+  longer.human_pinch_m[2 * 2 + 1] = 0.0;                  // and a pinch
+  const HandScores scores = ScoreHand(longer, 0);
+  EXPECT_EQ(scores.scored_ticks, 2u);
+  ASSERT_EQ(scores.fingertips.size(), 2u);
+  EXPECT_EQ(scores.fingertips[1].follower_vs_target_mm.num_samples, 2u);
+  EXPECT_EQ(scores.fingertips[1].follower_vs_target_mm.max_abs, exact.fingertips[1].follower_vs_target_mm.max_abs);
+  EXPECT_EQ(scores.fingertips[1].follower_vs_target_mm.rmse, exact.fingertips[1].follower_vs_target_mm.rmse);
+  ASSERT_EQ(scores.pinches.size(), 1u);
+  EXPECT_EQ(scores.pinches[0].human_ticks, 0u);
+}
+
 TEST(HandScoresErrorTest, SeriesOfTheWrongLengthAreNamed) {
   HandSeries s = TwoFingers(3);
-  s.target.pop_back();
+  s.target.pop_back();  // one value short of 3 ticks
   EXPECT_THAT([&] { ScoreHand(s, 0); },
               ::testing::ThrowsMessage<std::exception>(::testing::HasSubstr(
-                  "scoring::ScoreHand(): hand 'right': a series does not hold 3 ticks of 2 fingers")));
+                  "scoring::ScoreHand(): hand 'right': series 'target' holds 17 values; 3 ticks of 2 fingers need "
+                  "18")));
+  HandSeries unsolved = TwoFingers(3);
+  unsolved.solved.pop_back();
+  EXPECT_THAT([&] { ScoreHand(unsolved, 0); },
+              ::testing::ThrowsMessage<std::exception>(::testing::HasSubstr(
+                  "series 'solved' holds 2 values; 3 ticks of 2 fingers need 3")));
   HandSeries nan = TwoFingers(2);
   nan.human_pinch_m[1] = NAN;
   EXPECT_THAT([&] { ScoreHand(nan, 0); },
