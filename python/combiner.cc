@@ -251,17 +251,14 @@ void AddSlot(BatchFeed& feed, std::size_t index, py::handle value, std::size_t f
     }
     return;
   }
-  py::array column;
-  std::size_t row_bytes = 0;
-  if (slot.kind() == SlotKind::kArray) {
+  const py::array column = [&] {
+    if (slot.kind() != SlotKind::kArray) return ScalarColumn(value, slot, frames, at);
     std::vector<std::int64_t> shape{static_cast<std::int64_t>(frames)};
     shape.insert(shape.end(), slot.shape().begin(), slot.shape().end());
-    column = CheckedArray(value, slot.dtype(), shape, at);
-    row_bytes = static_cast<std::size_t>(slot.num_elements()) * retarget::DTypeSize(slot.dtype());
-  } else {
-    column = ScalarColumn(value, slot, frames, at);
-    row_bytes = static_cast<std::size_t>(column.itemsize());
-  }
+    return CheckedArray(value, slot.dtype(), shape, at);
+  }();
+  // One frame's bytes: the slot's elements (float, int and bool columns hold one each).
+  const std::size_t row_bytes = static_cast<std::size_t>(slot.num_elements() * column.itemsize());
   feed.columns.push_back({index, slot.kind(), static_cast<const std::byte*>(column.data()), row_bytes});
   feed.arrays.push_back(column);
 }
@@ -337,7 +334,8 @@ struct BatchResult {
   std::vector<std::byte*> data;
   py::array present;
 
-  BatchResult(const OutputReader& output, std::size_t frames) : reader(&output) {
+  BatchResult(const OutputReader& output, std::size_t frames)
+      : reader(&output), present(py::module_::import("numpy").attr("zeros")(frames, py::arg("dtype") = "bool")) {
     const py::module_ numpy = py::module_::import("numpy");
     const GroupType& type = output.buffer().type();
     for (std::size_t i = 0; i < type.size(); ++i) {
@@ -360,7 +358,6 @@ struct BatchResult {
       columns.push_back(numpy.attr("zeros")(py::tuple(shape), py::arg("dtype") = dtype));
       data.push_back(static_cast<std::byte*>(columns.back().mutable_data()));
     }
-    present = numpy.attr("zeros")(frames, py::arg("dtype") = "bool");
   }
 
   void Record(std::size_t frame) {

@@ -111,6 +111,14 @@ double ReadFloat(py::handle raw, const ValuePath& at) {
 }
 
 std::int64_t ReadInt(py::handle raw, const ValuePath& at) {
+  if (PyLong_CheckExact(raw.ptr())) {
+    const long long number = PyLong_AsLongLong(raw.ptr());
+    if (number == -1 && PyErr_Occurred()) {
+      PyErr_Clear();
+      TB_THROW(at.Text(), ": expected an int64, got an int beyond its range");
+    }
+    return number;
+  }
   const py::object value = PlainScalar(raw);
   if (py::isinstance<py::bool_>(value) || !py::isinstance<py::int_>(value)) {
     TB_THROW(at.Text(), ": expected an int, got ", TypeName(raw));
@@ -243,25 +251,26 @@ void WriteSlot(GroupBuffer& buffer, std::size_t index, py::handle value, const V
 
 py::array CheckedArray(py::handle value, retarget::DType dtype, const std::vector<std::int64_t>& shape,
                        const ValuePath& at) {
-  const std::string dtype_name(retarget::DTypeName(dtype));
-  auto expected = [&] { return dtype_name + ShapeText(shape); };
-  py::array array;
-  if (py::isinstance<py::array>(value)) {
-    array = py::reinterpret_borrow<py::array>(value);
-    if (!HasDType(array, dtype)) {
-      TB_THROW(at.Text(), ": expected ", expected(), ", got a ", std::string(py::str(array.dtype())),
-               ShapeText(ShapeOf(array)), " array");
-    }
-  } else if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+  const std::string_view dtype_name = retarget::DTypeName(dtype);
+  auto expected = [&] { return std::string(dtype_name) + ShapeText(shape); };
+  auto numpy = [] { return py::module_::import("numpy"); };
+  // (Not a default-constructed py::array: that would be a new empty numpy array, made and dropped every frame.)
+  py::array array = [&]() -> py::array {
+    if (py::isinstance<py::array>(value)) return py::reinterpret_borrow<py::array>(value);
     // A list has no dtype: it is converted to the slot's (and refused if numpy cannot).
-    array = py::module_::import("numpy").attr("asarray")(value, py::arg("dtype") = dtype_name);
-  } else {
+    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+      return numpy().attr("asarray")(value, py::arg("dtype") = std::string(dtype_name));
+    }
     TB_THROW(at.Text(), ": expected ", expected(), " (a numpy array or a list), got ", TypeName(value));
+  }();
+  if (!HasDType(array, dtype)) {
+    TB_THROW(at.Text(), ": expected ", expected(), ", got a ", std::string(py::str(array.dtype())),
+             ShapeText(ShapeOf(array)), " array");
   }
   if (!SameShape(array, shape)) TB_THROW(at.Text(), ": expected ", expected(), ", got shape ", ShapeText(ShapeOf(array)));
   // Byte order and layout: anything numpy can give, copied to native C order first when it is not already.
   if (!IsNativeOrder(array) || !(array.flags() & py::array::c_style)) {
-    array = py::module_::import("numpy").attr("ascontiguousarray")(array, py::arg("dtype") = dtype_name);
+    array = numpy().attr("ascontiguousarray")(array, py::arg("dtype") = std::string(dtype_name));
   }
   return array;
 }
