@@ -5,7 +5,6 @@
 # (`teleopbench run --action task`); the scenario suite in tests/scenarios/ holds the criteria.
 description: The real "bipu startled" SO-101 leader recording mirrored onto the MuJoCo SO-101 follower
 scene: so101_follower
-preset: kp998_kv
 stream: ../recordings/so101_bipu_startled.csv
 duration: 10
 video: true

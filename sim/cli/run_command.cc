@@ -187,7 +187,8 @@ CLI::App* AddRunOptions(CLI::App& app, RunOptions& target) {
   command
       ->add_option("--preset", options->preset,
                    std::string("Gain preset of the scene (scenes/so101_follower.xml: ") + kBundledScenePresets +
-                       "; see scenes/README.md; \"\" for the file's own gains)")
+                       "; see scenes/README.md; \"\" for the file's own gains). The default applies only to a "
+                       "scene that declares it: others run on their own gains")
       ->capture_default_str();
   command->add_option("--kp", options->kp, "Stiffness of every position actuator, N·m/rad (overrides the preset's)")
       ->check(InRange(0, 1e6, /*min_open=*/true));
@@ -309,6 +310,8 @@ CLI::App* AddRunOptions(CLI::App& app, RunOptions& target) {
 void ApplyRunScenario(RunOptions& options, CLI::App& command) {
   const Scenario scenario = LoadScenario(options.scenario.empty() ? kDefaultScenario : options.scenario, command);
   ApplyScenario(scenario, command);
+  // Given on the command line or by the scenario (its key counts as the flag): then the scene must declare it.
+  options.preset_given = command.get_option("--preset")->count() > 0;
   options.name = scenario.name;
   options.pass = scenario.pass;
   options.inline_pipeline = scenario.inline_pipeline;
@@ -415,7 +418,11 @@ RunResult ExecuteRun(RunOptions options) {
   options.loop.pose_ghost = options.loop.pose_ghost || (capturing && !options.no_ghost);
   if (capture_config && options.loop.pose_ghost) capture_config->render.extra_geom_groups = {sim::kGhostGeomGroup};
 
-  const sim::Model model = sim::Model::FromFile(options.scene, sim::LoadOptions{options.preset, options.kp});
+  const sim::Model model = sim::Model::FromFile(
+      options.scene, sim::LoadOptions{.gain_preset = options.preset,
+                                      .kp = options.kp,
+                                      .gain_preset_if_declared = !options.preset_given});
+  options.preset = model.gain_preset();  // what was applied: the report says so
   ParseFlagValue("teleopbench run: --initial-pose", [&] { loop::CheckInitialPose(options.loop.initial_pose, model); });
   retarget::Graph graph = options.pipeline.empty()
                               ? pipeline::ParsePipeline(options.inline_pipeline, options.pipeline_source)

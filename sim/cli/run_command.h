@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sim/loop/closed_loop.h"
@@ -18,12 +19,19 @@ class App;
 
 namespace tb::cli {
 
+/// run's default gain preset; a scene that does not declare it runs on its own gains.
+inline constexpr std::string_view kDefaultPreset = "kp998_kv";
+
 struct RunOptions {
   /// A scenario file or built-in name whose keys give the flags not on the command line (scenario.h); empty: the
   /// default scenario.
   std::string scenario;
   std::string scene = "so101_follower";  ///< a scene file, or a built-in name (data_files.h)
-  std::string preset = "kp998_kv";  ///< the faithful STS3215 (kv inside the force-limited actuator)
+  /// A gain preset of the scene. The default, the faithful STS3215 of scenes/so101_follower.xml (kv inside the
+  /// force-limited actuator), applies only to a scene that declares it; other scenes keep their own gains.
+  std::string preset = std::string(kDefaultPreset);
+  /// --preset was given (on the command line or by the scenario): a scene that does not declare it is an error.
+  bool preset_given = false;
   std::optional<double> kp;         ///< overrides the preset's stiffness (N·m/rad), e.g. to tune it
   /// "synthetic:<profile>" (upstream, step, chirp, sweep) or a trace file (.csv or .mcap).
   std::string stream = "synthetic:upstream";

@@ -132,8 +132,7 @@ Model Model::FromFile(const std::string& path, const LoadOptions& options) {
   }
   TB_THROW_UNLESS(raw != nullptr, "sim::Model::FromFile(): MuJoCo cannot load '", path, "': ", OneLine(error));
   Model model(std::unique_ptr<mjModel_, Deleter>(raw), path, OneLine(error));
-  if (!options.gain_preset.empty()) model.ApplyGainPreset(options.gain_preset);
-  if (options.kp) model.ApplyKp(*options.kp);
+  model.ApplyLoadOptions(options);
   return model;
 }
 
@@ -161,8 +160,7 @@ Model Model::FromString(const std::string& xml, const std::string& source_name, 
   TB_THROW_UNLESS(raw != nullptr, "sim::Model::FromString(): MuJoCo cannot load '", source_name, "': ",
                   OneLine(error));
   Model model(std::unique_ptr<mjModel_, Deleter>(raw), source_name, OneLine(error));
-  if (!options.gain_preset.empty()) model.ApplyGainPreset(options.gain_preset);
-  if (options.kp) model.ApplyKp(*options.kp);
+  model.ApplyLoadOptions(options);
   return model;
 }
 
@@ -208,12 +206,21 @@ std::optional<QposAddress> Model::JointQposAddress(std::string_view joint) const
   return QposAddress{model_->jnt_qposadr[*id]};
 }
 
+void Model::ApplyLoadOptions(const LoadOptions& options) {
+  const std::string& preset = options.gain_preset;
+  const bool declared =
+      !preset.empty() && mj_name2id(model_.get(), mjOBJ_NUMERIC, (kGainPresetPrefix + preset).c_str()) >= 0;
+  if (!preset.empty() && (declared || !options.gain_preset_if_declared)) ApplyGainPreset(preset);
+  if (options.kp) ApplyKp(*options.kp);
+}
+
 void Model::ApplyGainPreset(const std::string& name) {
   mjModel* m = model_.get();
   const std::string full_name = kGainPresetPrefix + name;
   const int id = mj_name2id(m, mjOBJ_NUMERIC, full_name.c_str());
-  TB_THROW_UNLESS(id >= 0, "sim::Model: '", source_, "' declares no gain preset '", name,
-                  "'; it declares ", FormatNameList(GainPresetNames()));
+  const std::vector<std::string> declared = id >= 0 ? std::vector<std::string>{} : GainPresetNames();
+  TB_THROW_UNLESS(id >= 0, "sim::Model: '", source_, "' declares no gain preset '", name, "'; it declares ",
+                  declared.empty() ? "none (it runs on its own gains without a preset)" : FormatNameList(declared));
   TB_THROW_UNLESS(m->numeric_size[id] == kGainPresetSize || m->numeric_size[id] == kGainPresetSizeWithKv,
                   "sim::Model: gain preset '", name, "' in '", source_, "' has ", m->numeric_size[id],
                   " values; expected ", kGainPresetSize, " [kp, force limit, damping, armature, frictionloss] or ",

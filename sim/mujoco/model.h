@@ -81,6 +81,10 @@ struct LoadOptions {
   /// Overrides the stiffness kp (N·m/rad) of every position actuator after the preset (its kv, force limit and
   /// joint terms stay): a scenario-level parameter `teleopbench tune` can search. Empty: the preset's or file's kp.
   std::optional<double> kp;
+  /// Apply gain_preset only if the file declares it, else keep the file's own gains (`teleopbench run`'s default
+  /// preset, which only the SO-101 scene declares); Model::gain_preset() says which. False: an undeclared preset is
+  /// an error.
+  bool gain_preset_if_declared = false;
 };
 
 /// An immutable MuJoCo model loaded from MJCF or URDF. Move-only.
@@ -88,7 +92,7 @@ class Model {
  public:
   /// Loads an MJCF or URDF file (MuJoCo decides by the root element) and applies `options`.
   /// @throws std::exception naming the file and MuJoCo's message if it does not load, or naming the preset and
-  ///         listing the file's presets if options.gain_preset is not declared there.
+  ///         listing the file's presets if options.gain_preset is not declared there (and must be).
   static Model FromFile(const std::string& path, const LoadOptions& options = {});
 
   /// Same for MJCF or URDF text held in memory; `source_name` stands for the file name in messages and must end
@@ -142,6 +146,7 @@ class Model {
     void operator()(mjModel_* model) const;
   };
   Model(std::unique_ptr<mjModel_, Deleter> model, std::string source, std::string load_warning);
+  void ApplyLoadOptions(const LoadOptions& options);
   void ApplyGainPreset(const std::string& name);
   void ApplyKp(double kp);
 

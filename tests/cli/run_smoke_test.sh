@@ -72,6 +72,39 @@ for preset in $(grep -o 'gain_preset:[A-Za-z0-9_.]*' scenes/so101_follower.xml |
   [[ $help == *"$preset"* ]] || fail "run --help does not list the scene's preset $preset"
 done
 
+# The default preset (kp998_kv) applies only to a scene that declares it: the Panda, which declares none, runs on its
+# own gains without --preset, the same run as with --preset "", and report.json says no preset was applied.
+panda=(--scene scenes/panda_follower.xml --action task --gripper-joint finger_joint1 --x-fl 0.3 0 0.2 0 0 0 1
+       --workspace-scale 1.5 --ik-orientation-weight 0 --stream recordings/so101_bipu_startled.csv --duration 1
+       --video=false --plots=false --quiet)
+"$bin" run "${panda[@]}" --out "$work/panda" 2>"$work/panda.err" ||
+  fail "the Panda without --preset exited with $?: $(cat "$work/panda.err")"
+grep -qF '"preset": ""' "$work/panda/report.json" || fail "the Panda's report.json does not say no preset was applied"
+"$bin" run "${panda[@]}" --preset "" --out "$work/panda_own" 2>"$work/panda_own.err" ||
+  fail "the Panda with --preset \"\" exited with $?: $(cat "$work/panda_own.err")"
+cmp -s "$work/panda/timeseries.csv" "$work/panda_own/timeseries.csv" ||
+  fail "the Panda without --preset is not the run with --preset \"\""
+# A preset given for a scene that does not declare it is an error naming the scene and its presets: on the command
+# line, in a scenario, and on the SO-101 (which lists the presets it has).
+expect_preset_error() {
+  local name=$1 message=$2
+  shift 2
+  local rc=0
+  "$bin" run "$@" --out "$work/$name" >/dev/null 2>"$work/$name.err" || rc=$?
+  [[ $rc -eq 1 ]] || fail "$name: expected exit 1, got $rc: $(cat "$work/$name.err")"
+  grep -qF -- "$message" "$work/$name.err" || fail "$name: expected '$message', got: $(cat "$work/$name.err")"
+  [[ $(wc -l <"$work/$name.err") -eq 1 ]] || fail "$name: not one line: $(cat "$work/$name.err")"
+}
+expect_preset_error panda_kp998_kv \
+  "panda_follower.xml' declares no gain preset 'kp998_kv'; it declares none (it runs on its own gains" \
+  "${panda[@]}" --preset kp998_kv
+printf 'scene: %s/scenes/panda_follower.xml\npreset: menagerie\n' "$src" >"$work/panda_preset.yaml"
+expect_preset_error panda_scenario "panda_follower.xml' declares no gain preset 'menagerie'; it declares none" \
+  "$work/panda_preset.yaml" "${panda[@]:2}"
+expect_preset_error so101_kp9000 \
+  "so101_follower.xml' declares no gain preset 'kp9000'; it declares [kp998_kv, menagerie, kp998, kp17.8]" \
+  --duration 1 --preset kp9000 --video=false --plots=false --quiet
+
 # A start away from the leader gets a 1 s settle window unless --score-from says otherwise.
 "$bin" run --duration 2 --initial-pose home --out "$work/home" >"$work/home.out" 2>/dev/null ||
   fail "--initial-pose home failed"

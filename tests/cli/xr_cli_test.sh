@@ -44,7 +44,7 @@ cmp -s "$work/live/timeseries.csv" "$work/replayed/timeseries.csv" || fail "the 
 
 # The LEAP Hand from the synthetic hand, live and recorded to MCAP (Isaac Teleop's hand layout) and replayed: the
 # same run, tick for tick, scored on its fingertips; and filmed (the HUD has no end effector for a hand).
-hand=(--scene "$src/scenes/hands/leap_hand/leap_hand_right.xml" --preset ""
+hand=(--scene "$src/scenes/hands/leap_hand/leap_hand_right.xml"
       --pipeline "$src/scenes/pipelines/leap_hand_right_dexpilot_follower.yaml" --duration 4 --quiet)
 "$bin" run --stream xr:hand:open,pinch_index "${hand[@]}" --video --size 64x48 --fps 10 --out "$work/hand_live" ||
   fail "run --stream xr:hand exited with $?"

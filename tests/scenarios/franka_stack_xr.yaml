@@ -5,7 +5,6 @@
 # its home keyframe, as the stacking environment does; the first second is the settle window.
 stream: xr:figure8
 scene: ../../scenes/panda_follower.xml
-preset: ""
 pipeline: ../../scenes/pipelines/franka_stack_xr.yaml
 action: task
 gripper-joint: finger_joint1

@@ -4,7 +4,6 @@
 # (leap_open_fist.yaml). Both hands are solved on every tick and scored on their own fingertips.
 stream: xr:hands:open,fist,open
 scene: ../../scenes/hands/leap_hands_bimanual.xml
-preset: ""
 pipeline: ../../scenes/pipelines/leap_hands_bimanual.yaml
 set: [leap_hands.left.scaling_factor=1.0, leap_hands.right.scaling_factor=1.0]
 duration: 6

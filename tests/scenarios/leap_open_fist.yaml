@@ -10,7 +10,6 @@
 # (their targets are clamped to the joint ranges and the pads stop on the palm).
 stream: xr:hand:open,fist,open
 scene: ../../scenes/hands/leap_hand/leap_hand_right.xml
-preset: ""
 pipeline: ../../scenes/pipelines/leap_hand_right_follower.yaml
 set: [leap_right.scaling_factor=1.0]
 duration: 6

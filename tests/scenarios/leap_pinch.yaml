@@ -6,7 +6,6 @@
 # before the servos have closed the LEAP's fingers.
 stream: xr:hand:open,pinch_index,open,pinch_middle,open,pinch_ring
 scene: ../../scenes/hands/leap_hand/leap_hand_right.xml
-preset: ""
 pipeline: ../../scenes/pipelines/leap_hand_right_dexpilot_follower.yaml
 duration: 12
 pass:

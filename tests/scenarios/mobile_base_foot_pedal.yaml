@@ -6,7 +6,6 @@
 # constant (25 ms) behind, the plateaus exactly.
 stream: xr:pedals
 scene: ../../scenes/mobile_base.xml
-preset: ""
 pipeline: ../../scenes/pipelines/mobile_base_foot_pedal.yaml
 action: base
 duration: 13

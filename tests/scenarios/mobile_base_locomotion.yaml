@@ -5,7 +5,6 @@
 # Scored on the base-frame velocities and the hip height, commanded vs achieved.
 stream: xr:thumbsticks
 scene: ../../scenes/mobile_base.xml
-preset: ""
 pipeline: ../../scenes/pipelines/mobile_base_locomotion.yaml
 action: base
 duration: 13.5

@@ -3,7 +3,6 @@
 # in the Panda's workspace above its table.
 stream: ../../recordings/so101_bipu_startled.csv
 scene: ../../scenes/panda_follower.xml
-preset: ""
 action: task
 gripper-joint: finger_joint1
 x-fl: [0.3, 0, 0.2, 0, 0, 0, 1]

@@ -103,6 +103,23 @@ TEST_F(ModelTest, GainPresetsRewriteActuatorsAndJoints) {
                   ::testing::AllOf(HasSubstr("kp9000"), HasSubstr("kp998"), HasSubstr("kp17.8"))));
 }
 
+// LoadOptions::gain_preset_if_declared (`teleopbench run`'s default preset): applied where the file declares it,
+// skipped where it does not; without it, a preset the file lacks is an error naming the file and its presets.
+TEST_F(ModelTest, APresetIfDeclaredAppliesOnlyWhereTheFileDeclaresIt) {
+  const LoadOptions if_declared{.gain_preset = "kp998_kv", .gain_preset_if_declared = true};
+  EXPECT_EQ(Model::FromFile(Repo(testing::kSo101Scene), if_declared).gain_preset(), "kp998_kv");
+  const Model panda = Model::FromFile(Repo(testing::kPandaScene), if_declared);
+  EXPECT_EQ(panda.gain_preset(), "");
+  const Model own = Model::FromFile(Repo(testing::kPandaScene));
+  for (int a = 0; a < own.nu(); ++a) {
+    EXPECT_EQ(panda.raw()->actuator_gainprm[a * mjNGAIN], own.raw()->actuator_gainprm[a * mjNGAIN]) << "actuator " << a;
+  }
+  EXPECT_THAT([] { (void)Model::FromFile(Repo(testing::kPandaScene), {.gain_preset = "kp998_kv"}); },
+              ::testing::ThrowsMessage<tb::Error>(HasSubstr(
+                  "panda_follower.xml' declares no gain preset 'kp998_kv'; it declares none (it runs on its own "
+                  "gains without a preset)")));
+}
+
 // LoadOptions::kp overrides the preset's stiffness only: its kv and force limit stay.
 TEST_F(ModelTest, AKpOverrideChangesTheStiffnessOnly) {
   const Model tuned = Model::FromFile(Repo(testing::kSo101Scene), {.gain_preset = "kp998_kv", .kp = 12.5});

@@ -8,6 +8,5 @@
 # runs with it.
 stream: xr:hand:open,fist,open
 scene: ../../scenes/hands/leap_hand/leap_hand_right.xml
-preset: ""
 pipeline: ../../scenes/pipelines/leap_hand_right_follower.yaml
 duration: 6
