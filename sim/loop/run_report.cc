@@ -204,7 +204,8 @@ std::string FingertipColumn(const scoring::HandSeries& hand, std::string_view fi
 
 namespace {
 
-// Appends a column of `ticks` values, every one NaN (an empty cell) until set.
+// Appends a column of `ticks` values, every one NaN (an empty cell) until set. The reference is valid only until
+// the next AddColumn (which may move `columns`), so each column is filled before the next is added.
 std::vector<double>& AddColumn(Timeseries& columns, std::string name, std::size_t ticks) {
   columns.push_back({std::move(name), std::vector<double>(ticks, std::numeric_limits<double>::quiet_NaN())});
   return columns.back().values;
@@ -253,9 +254,11 @@ Timeseries RunTimeseries(const ClosedLoop& loop) {
   } else if (!loop.chain_joints().empty()) {
     // Empty cells when the run has an end-effector chain but no end-effector target was recorded.
     std::vector<double>& position = AddColumn(columns, "ee_position_error_mm", ticks);
-    std::vector<double>& orientation = AddColumn(columns, "ee_orientation_error_deg", ticks);
     for (std::size_t k = 0; k < ticks && !target.empty(); ++k) {
       position[k] = scoring::PositionErrorMm(target[k], achieved[k]);
+    }
+    std::vector<double>& orientation = AddColumn(columns, "ee_orientation_error_deg", ticks);
+    for (std::size_t k = 0; k < ticks && !target.empty(); ++k) {
       orientation[k] = scoring::OrientationErrorDeg(target[k], achieved[k]);
     }
   }
@@ -283,9 +286,9 @@ Timeseries RunTimeseries(const ClosedLoop& loop) {
   }
   if (loop.config().action_mode == ActionMode::kTask) {
     std::vector<double>& position = AddColumn(columns, "ik_residual_mm", ticks);
+    for (std::size_t k = 0; k < ticks; ++k) position[k] = loop.ik_position_residual_m()[k] * 1e3;
     std::vector<double>& orientation = AddColumn(columns, "ik_residual_deg", ticks);
     for (std::size_t k = 0; k < ticks; ++k) {
-      position[k] = loop.ik_position_residual_m()[k] * 1e3;
       orientation[k] = loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
     }
   }
