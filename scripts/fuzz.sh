@@ -12,7 +12,8 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${TB_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 # target:max_len. The binary formats stay small; the text formats (JSON lines, YAML, CSV, JSON) need a few KB.
 targets=(feetech_parser_fuzz:512 mcap_reader_fuzz:512 xr_record_fuzz:2048
-         frames_reader_fuzz:4096 pipeline_file_fuzz:4096 csv_trace_fuzz:4096 calibration_fuzz:4096)
+         frames_reader_fuzz:4096 pipeline_file_fuzz:4096 csv_trace_fuzz:4096 calibration_fuzz:4096
+         calibration_text_fuzz:4096)
 
 mkdir -p "$build"
 CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTB_BUILD_BENCHMARKS=OFF \

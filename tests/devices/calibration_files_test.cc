@@ -72,6 +72,18 @@ TEST(CalibrationTextTest, ParsesUpstreamsFormat) {
   EXPECT_EQ(roll.homing_offset, 0);
 }
 
+// calibration_text_fuzz (tests/fuzz/) starts from this hand-made file: it must be accepted, so that the fuzzer's
+// mutations begin past the parser's checks.
+TEST(CalibrationTextTest, TheFuzzSeedIsAnAcceptedFile) {
+  const Calibration calibration =
+      LoadCalibrationFile(std::string(TB_SOURCE_DIR) + "/tests/fuzz/seeds/calibration_text_fuzz/so101_leader.calib");
+  EXPECT_TRUE(calibration.warnings.empty());
+  EXPECT_EQ(calibration.Find("shoulder_lift")->drive_mode, 1);
+  EXPECT_EQ(calibration.Find("wrist_roll")->home_ticks, 2047);  // before a trailing comment
+  EXPECT_EQ(calibration.Find("gripper")->drive_mode, 1);
+  EXPECT_EQ(calibration.Find("gripper")->range_min, 2000);
+}
+
 TEST(CalibrationTextTest, AnUnknownJointIsAWarningAndSkippedAsUpstream) {
   const Calibration calibration =
       ParseCalibrationText("shoulder_pan 1 1 2048\nelbow 3 1 2048\ngripper 6 1 2100\n", "arm.calib");

@@ -15,7 +15,8 @@
 #   frames_reader_fuzz   tb::pipeline::FrameReader::ReadLine    retarget/pipeline/frames_jsonl.h (then Compute)
 #   pipeline_file_fuzz   tb::pipeline::ParsePipeline            retarget/pipeline/pipeline_file.h
 #   csv_trace_fuzz       tb::devices::ParseCsvTrace             devices/replay/csv_trace.h (LoadCsvTrace's parser)
-#   calibration_fuzz     tb::feetech::ParseCalibrationJson      devices/feetech/calibration.h
+#   calibration_fuzz     tb::feetech::ParseCalibrationJson      devices/feetech/calibration.h (LeRobot JSON)
+#   calibration_text_fuzz  tb::feetech::ParseCalibrationText    devices/feetech/calibration.h (Isaac Teleop's text)
 #
 # Instrumentation: the sources under test are compiled again here with the fuzzer's flags, so that only our code
 # carries the coverage instrumentation and the sanitizers; system libraries (yaml-cpp, urdfdom, libstdc++) are
@@ -104,18 +105,18 @@ tb_add_fuzzer(csv_trace_fuzz
     ${PROJECT_SOURCE_DIR}/devices/replay/csv_trace.cc
     ${tb_fuzz_core_sources})
 
-# LeRobot calibration JSON. calibration.cc also holds the calibration flow, which talks to the bus: bus, serial port
-# and protocol come along (linked, never called).
-tb_add_fuzzer(calibration_fuzz
-  SOURCES
-    calibration_fuzz.cc
-    ${PROJECT_SOURCE_DIR}/devices/feetech/calibration.cc
-    ${PROJECT_SOURCE_DIR}/devices/feetech/bus.cc
-    ${PROJECT_SOURCE_DIR}/devices/feetech/serial_port.cc
-    ${PROJECT_SOURCE_DIR}/devices/feetech/serial_speed.cc
-    ${PROJECT_SOURCE_DIR}/devices/feetech/protocol.cc
-    ${tb_fuzz_core_sources}
-  LIBS nlohmann_json::nlohmann_json)
+# The two calibration formats, LeRobot's JSON and Isaac Teleop's plain text. calibration.cc also holds the
+# calibration flow, which talks to the bus: bus, serial port and protocol come along (linked, never called).
+set(tb_fuzz_calibration_sources
+  ${PROJECT_SOURCE_DIR}/devices/feetech/calibration.cc
+  ${PROJECT_SOURCE_DIR}/devices/feetech/bus.cc
+  ${PROJECT_SOURCE_DIR}/devices/feetech/serial_port.cc
+  ${PROJECT_SOURCE_DIR}/devices/feetech/serial_speed.cc
+  ${PROJECT_SOURCE_DIR}/devices/feetech/protocol.cc
+  ${tb_fuzz_core_sources})
+foreach(target calibration_fuzz calibration_text_fuzz)
+  tb_add_fuzzer(${target} SOURCES ${target}.cc ${tb_fuzz_calibration_sources} LIBS nlohmann_json::nlohmann_json)
+endforeach()
 
 # The engine and the pipeline formats, instrumented once for the two pipeline targets (fuzzer-no-link: coverage
 # instrumentation without libFuzzer's main, which the executables bring). urdfdom's imported target is local to
