@@ -14,12 +14,14 @@
 #include <string_view>
 
 #include "devices/replay/csv_trace.h"
+#include "devices/feetech/angle_convention.h"
 #include "devices/feetech/bus.h"
 #include "devices/feetech/calibration.h"
 #include "devices/feetech/emulated_bus.h"
 #include "devices/feetech/serial_port.h"
 #include "retarget/core/atomic_file.h"
 #include "retarget/core/error.h"
+#include "sim/cli/stream_spec.h"
 #include "sim/cli/usage.h"
 
 namespace tb::cli {
@@ -100,6 +102,10 @@ void RunEmulate(const EmulateOptions& options) {
   config.return_delay_us = options.return_delay_us;
   config.model_wire_time = !options.no_wire_time;
   if (!options.trace.empty()) config.trace = devices::LoadCsvTrace(options.trace);
+  StreamOptions driver;  // the reading driver's calibration flags, checked as record and run check them
+  SetLeaderCalibration(driver, options.calibration, options.calibration_id, options.angle_convention);
+  config.calibration = LoadLeaderCalibration(driver);
+  config.angle_convention = driver.angle_convention;
   config.faults = {.seed = options.seed,
                    .drop_probability = options.drop,
                    .truncate_probability = options.truncate,
@@ -117,7 +123,12 @@ void RunEmulate(const EmulateOptions& options) {
   feetech::EmulatedBus bus(config);
   bus.Start();
   std::cerr << "emulate: so101 on " << bus.slave_path() << " linked at " << bus.link_path() << " ("
-            << (options.trace.empty() ? std::string("synthetic leader") : options.trace) << ")" << std::endl;
+            << (options.trace.empty() ? std::string("synthetic leader") : options.trace);
+  if (config.calibration) {
+    std::cerr << "; for a driver calibrated with " << config.calibration->source << ", "
+              << feetech::AngleConventionName(config.angle_convention) << " convention";
+  }
+  std::cerr << ")" << std::endl;
   const Clock::time_point start = Clock::now();
   auto elapsed_s = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   bool unplugged = false;
@@ -198,6 +209,8 @@ void AddDeviceCommands(CLI::App& app) {
       ->check(InRange(0, kMaxSeconds));
   emulate->add_option("--replug-after", emulate_options->replug_after_s, "Replug S seconds after the unplug")
       ->check(InRange(0, kMaxSeconds));
+  AddLeaderCalibrationOptions(emulate, emulate_options->calibration, emulate_options->calibration_id,
+                              emulate_options->angle_convention, "The reading driver's ");
   emulate->add_option("--duration", emulate_options->duration_s, "Stop after S seconds (default: until a signal)")
       ->check(InRange(0, kMaxSeconds));
   emulate->callback([emulate_options] { RunEmulate(*emulate_options); });

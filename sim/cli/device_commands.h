@@ -33,6 +33,11 @@ struct EmulateOptions {
   double unplug_after_s = 0;  ///< > 0: unplug this long after start
   double replug_after_s = 0;  ///< > 0: replug this long after the unplug
   double duration_s = 0;      ///< > 0: stop after this long; otherwise run until SIGINT/SIGTERM
+  /// The calibration of the driver that will read the bus (a file, or a LeRobot id) and its convention: the servos
+  /// then hold the ticks that driver reads as the trace's angles. Empty: the fixed, uncalibrated mapping.
+  std::string calibration;
+  std::string calibration_id;
+  std::string angle_convention = "isaac";
 };
 
 /// Adds `calibrate` and `emulate` to `app`.

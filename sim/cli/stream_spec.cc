@@ -24,20 +24,6 @@ bool EndsWith(std::string_view text, std::string_view suffix) {
   return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
 }
 
-// The leader's calibration from --calibration or --id (nullopt: none), its skipped lines warned about on stderr.
-std::optional<feetech::Calibration> LoadLeaderCalibration(const StreamOptions& options) {
-  if (options.calibration.empty() && options.calibration_id.empty()) return std::nullopt;
-  // A missing file is an error like a missing --calibration file (exit 1); a malformed id was refused as a usage
-  // error by SetLeaderCalibration.
-  const std::string path =
-      options.calibration.empty() ? feetech::FindLeRobotCalibration(options.calibration_id) : options.calibration;
-  feetech::Calibration calibration = feetech::LoadCalibrationFile(path);
-  for (const std::string& warning : calibration.warnings) {
-    std::fprintf(stderr, "teleopbench: warning: %s\n", warning.c_str());
-  }
-  return calibration;
-}
-
 // The gestures of xr:hand:G,G,... (`list`, after the second ':'), each named, none empty.
 std::vector<loop::HandGesture> ParseHandProgram(std::string_view text, std::string_view flag, std::string_view list) {
   std::vector<loop::HandGesture> gestures;
@@ -57,17 +43,18 @@ std::vector<loop::HandGesture> ParseHandProgram(std::string_view text, std::stri
 }  // namespace
 
 void AddLeaderCalibrationOptions(CLI::App* command, std::string& calibration, std::string& calibration_id,
-                                 std::string& angle_convention) {
+                                 std::string& angle_convention, std::string_view scope) {
+  const std::string prefix(scope);
   command->add_option("--calibration", calibration,
-                      "so101, emulated: calibration file, LeRobot JSON (.json) or Isaac Teleop's plain text (other "
-                      "names: 'name servo_id sign home_ticks [range_min range_max]' lines)");
+                      prefix + "calibration file, LeRobot JSON (.json) or Isaac Teleop's plain text (other names: "
+                               "'name servo_id sign home_ticks [range_min range_max]' lines)");
   command->add_option("--id", calibration_id,
-                      "so101, emulated: LeRobot calibration id: $HF_LEROBOT_CALIBRATION/teleoperators/so_leader/ID.json "
-                      "(or so101_leader/; default root ~/.cache/huggingface/lerobot/calibration)");
+                      prefix + "LeRobot calibration id: $HF_LEROBOT_CALIBRATION/teleoperators/so_leader/ID.json (or "
+                               "so101_leader/; default root ~/.cache/huggingface/lerobot/calibration)");
   command
       ->add_option("--angle-convention", angle_convention,
-                   "so101, emulated: ticks -> radians as Isaac Teleop (isaac: clamped, 2pi/4096, drive_mode sign) or "
-                   "LeRobot (lerobot: its DEGREES and gripper RANGE_0_100, in radians)")
+                   prefix + "ticks -> radians as Isaac Teleop (isaac: clamped, 2pi/4096, drive_mode sign) or LeRobot "
+                            "(lerobot: its DEGREES and gripper RANGE_0_100, in radians)")
       ->check(CLI::IsMember({"isaac", "lerobot"}))
       ->capture_default_str();
 }
@@ -81,6 +68,25 @@ void SetLeaderCalibration(StreamOptions& options, const std::string& calibration
   options.calibration_id = calibration_id;
   options.angle_convention =
       ParseFlagValue("--angle-convention", [&] { return feetech::ParseAngleConvention(angle_convention); });
+}
+
+std::optional<feetech::Calibration> LoadLeaderCalibration(const StreamOptions& options) {
+  TB_USAGE_UNLESS(options.angle_convention == feetech::AngleConvention::kIsaac ||
+                      !options.calibration_id.empty() || feetech::IsJsonCalibrationPath(options.calibration),
+                  "--angle-convention lerobot needs a LeRobot calibration (--calibration FILE.json or --id ID)",
+                  options.calibration.empty() ? ": LeRobot reads no arm without one"
+                                              : ", not Isaac Teleop's plain text, whose home_ticks and signs it has no "
+                                                "meaning for");
+  if (options.calibration.empty() && options.calibration_id.empty()) return std::nullopt;
+  // A missing file is an error like a missing --calibration file (exit 1); a malformed id was refused as a usage
+  // error by SetLeaderCalibration.
+  const std::string path =
+      options.calibration.empty() ? feetech::FindLeRobotCalibration(options.calibration_id) : options.calibration;
+  feetech::Calibration calibration = feetech::LoadCalibrationFile(path);
+  for (const std::string& warning : calibration.warnings) {
+    std::fprintf(stderr, "teleopbench: warning: %s\n", warning.c_str());
+  }
+  return calibration;
 }
 
 void WarnIfRecovered(const devices::JointTrace& trace) {
@@ -158,12 +164,6 @@ std::unique_ptr<devices::LeaderDevice> MakeLeaderDevice(const StreamSpec& spec, 
                        options.angle_convention == feetech::AngleConvention::kIsaac),
                   "--calibration, --id and --angle-convention are for a leader arm (so101:PORT or emulated[:FILE.csv]), "
                   "not this stream: it gives joint values, not servo ticks");
-  TB_USAGE_UNLESS(options.angle_convention == feetech::AngleConvention::kIsaac ||
-                      !options.calibration_id.empty() || feetech::IsJsonCalibrationPath(options.calibration),
-                  "--angle-convention lerobot needs a LeRobot calibration (--calibration FILE.json or --id ID)",
-                  options.calibration.empty() ? ": LeRobot reads no arm without one"
-                                              : ", not Isaac Teleop's plain text, whose home_ticks and signs it has no "
-                                                "meaning for");
   switch (spec.kind) {
     case StreamKind::kSynthetic: {
       devices::ProfileLeaderConfig config = options.profile;

@@ -28,6 +28,7 @@
 // Anything else is an error naming the flag and this syntax: a file with another extension is not guessed at.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -87,12 +88,18 @@ struct StreamOptions {
 ///   --calibration FILE         LeRobot JSON (.json) or Isaac Teleop's plain text (any other name)
 ///   --id ID                    LeRobot's calibration id: <root>/teleoperators/so_leader/ID.json (or so101_leader/)
 ///   --angle-convention NAME    isaac (default) or lerobot; another name is a usage error listing both
+/// `scope` begins each help line: the streams the flags apply to, or whose calibration they are.
 void AddLeaderCalibrationOptions(CLI::App* command, std::string& calibration, std::string& calibration_id,
-                                 std::string& angle_convention);
+                                 std::string& angle_convention, std::string_view scope = "so101, emulated: ");
 
 /// The StreamOptions fields of those flags. @throws UsageError for --id with --calibration.
 void SetLeaderCalibration(StreamOptions& options, const std::string& calibration, const std::string& calibration_id,
                           const std::string& angle_convention);
+
+/// The calibration those fields name, read (nullopt: none), each line it skipped warned about on stderr.
+/// @throws UsageError for --angle-convention lerobot without a LeRobot calibration; std::exception naming a file
+/// that is missing or malformed.
+std::optional<feetech::Calibration> LoadLeaderCalibration(const StreamOptions& options);
 
 /// Prints one warning line on stderr if `trace` was recovered from a file cut short.
 void WarnIfRecovered(const devices::JointTrace& trace);

@@ -65,19 +65,24 @@ expect_error 2 "--calibration, --id and --angle-convention are for a leader arm"
 expect_error 1 "no LeRobot calibration for id 'nobody': tried [$calib_dir/nobody.json, $HF_LEROBOT_CALIBRATION/teleoperators/so101_leader/nobody.json]" \
   "$teleopbench" record --device emulated --out "$dir/x.mcap" --id nobody
 
-# --id found; the emulated arm replays the pose; under lerobot it comes back within a tick (2pi/4095 rad).
-for convention in isaac lerobot; do
-  "$teleopbench" record --device "emulated:$dir/pose.csv" --id arm --angle-convention "$convention" --duration 0.3 \
-    --out "$dir/$convention.mcap" 2>"$dir/record.log" || fail "record --id arm --angle-convention $convention" "$dir/record.log"
-  "$teleopbench" convert "$dir/$convention.mcap" "$dir/$convention.csv" 2>"$dir/convert.log" ||
-    fail "convert $convention" "$dir/convert.log"
-  # The gripper column is compared when the CSV says it holds radians (a header "gripper[rad]").
+# expect_pose NAME: recording NAME.mcap, converted to CSV, holds pose.csv's pose within a tick (2pi/4095 rad) on every
+# row. The gripper column is compared when the CSV says it holds radians (a header "gripper[rad]").
+expect_pose() {
+  local name=$1
+  "$teleopbench" convert "$dir/$name.mcap" "$dir/$name.csv" 2>"$dir/convert.log" || fail "convert $name" "$dir/convert.log"
   awk -F, -v tick=0.0015343 'NR == 1 { last = ($7 ~ /\[rad\]/) ? 7 : 6; next }
     { split("0.4 -0.3 -0.5 0.25 1.0 0.35", want, " ")
       for (i = 2; i <= last; ++i) { d = $i - want[i - 1]; if (d < 0) d = -d; if (d > tick) { print "row " NR " column " i ": " $i; bad = 1 } }
       ++rows }
-    END { if (rows == 0) { print "no rows"; bad = 1 } exit bad }' "$dir/$convention.csv" >"$dir/compare.log" ||
-    fail "the $convention recording is not the pose within a tick" "$dir/compare.log"
+    END { if (rows == 0) { print "no rows"; bad = 1 } exit bad }' "$dir/$name.csv" >"$dir/compare.log" ||
+    fail "the $name recording is not the pose within a tick" "$dir/compare.log"
+}
+
+# --id found; the emulated arm replays the pose; under lerobot it comes back within a tick.
+for convention in isaac lerobot; do
+  "$teleopbench" record --device "emulated:$dir/pose.csv" --id arm --angle-convention "$convention" --duration 0.3 \
+    --out "$dir/$convention.mcap" 2>"$dir/record.log" || fail "record --id arm --angle-convention $convention" "$dir/record.log"
+  expect_pose "$convention"
 done
 
 # Plain text: a bad line is an error naming file:line; lerobot refuses the format; an unknown joint is a warning.
@@ -107,5 +112,28 @@ done
 kill -TERM "$emulator_pid"
 wait "$emulator_pid" || true
 emulator_pid=""
+
+# emulate with the reading driver's calibration: its servos hold the ticks that driver reads as the recording's
+# angles (each starts with the file's Homing_Offset), so recording the out-of-process emulator through the real
+# serial driver gives the pose back under either convention. Its flags are checked as record's are.
+expect_error 2 "--angle-convention lerobot needs a LeRobot calibration" \
+  "$teleopbench" emulate so101 --link "$dir/refused" --calibration "$dir/arm.calib" --angle-convention lerobot
+[[ ! -e "$dir/refused" ]] || fail "a refused emulate made its link"
+for convention in isaac lerobot; do
+  link="$dir/so101_$convention"
+  "$teleopbench" emulate so101 --link "$link" --trace "$dir/pose.csv" --id arm --angle-convention "$convention" \
+    2>"$dir/emulate.log" &
+  emulator_pid=$!
+  for _ in $(seq 100); do [[ -e "$link" ]] && break; sleep 0.05; done
+  [[ -e "$link" ]] || fail "the emulator did not create $link" "$dir/emulate.log"
+  "$teleopbench" record --device "so101:$link" --id arm --angle-convention "$convention" --duration 0.3 \
+    --out "$dir/across_$convention.mcap" 2>"$dir/record.log" || fail "record from emulate --id arm" "$dir/record.log"
+  kill -TERM "$emulator_pid"
+  wait "$emulator_pid" || true
+  emulator_pid=""
+  grep -qF "for a driver calibrated with $calib_dir/arm.json, $convention convention" "$dir/emulate.log" ||
+    fail "emulate does not say which calibration its servos hold" "$dir/emulate.log"
+  expect_pose "across_$convention"
+done
 
 echo "calibration cli: ok"
