@@ -69,8 +69,9 @@ Calibration ParseCalibrationJson(std::string_view text, const std::string& sourc
 /// Parses Isaac Teleop's plain-text format (above) by upstream's rules, except that where upstream silently skips a
 /// line or a value this throws, naming `source`:LINE and what was expected: a line without the four leading columns
 /// or with a fifth but no sixth or more than six, a column that is not a number (sign) or an integer (the others), a
-/// servo id outside 0..252 (kMaxServoId), home_ticks outside 0..4095, a range that is not increasing inside 0..4095 (upstream:
-/// silently 0..4095), a joint or servo id named twice (upstream: the last line wins), and a file that names no joint.
+/// servo id outside 0..252 (kMaxServoId), home_ticks outside 0..4095, a range that is not increasing inside 0..4095
+/// (upstream: silently 0..4095), a joint or servo id named twice (upstream: the last line wins), and a file that names
+/// no joint.
 /// An unknown joint name is skipped with a warning (in `warnings`), as upstream does.
 Calibration ParseCalibrationText(std::string_view text, const std::string& source);
 /// Reads and parses a file: LeRobot JSON if the path ends in ".json", plain text otherwise (upstream's rule).

@@ -204,12 +204,16 @@ std::string FingertipColumn(const scoring::HandSeries& hand, std::string_view fi
 
 namespace {
 
-// Appends a column of `ticks` values, every one NaN (an empty cell) until set. The reference is valid only until
-// the next AddColumn (which may move `columns`), so each column is filled before the next is added.
-std::vector<double>& AddColumn(Timeseries& columns, std::string name, std::size_t ticks) {
-  columns.push_back({std::move(name), std::vector<double>(ticks, std::numeric_limits<double>::quiet_NaN())});
-  return columns.back().values;
+// Appends a column of `ticks` values, value_at(k) for tick k (NaN: an empty cell). The column is filled here, so no
+// reference into `columns` outlives an append that may move it.
+template <typename ValueAt>
+void AddColumn(Timeseries& columns, std::string name, std::size_t ticks, ValueAt value_at) {
+  std::vector<double> values(ticks);
+  for (std::size_t k = 0; k < ticks; ++k) values[k] = value_at(k);
+  columns.push_back({std::move(name), std::move(values)});
 }
+
+constexpr double kEmptyCell = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
@@ -222,13 +226,12 @@ Timeseries RunTimeseries(const ClosedLoop& loop) {
   const auto follower = recorder.follower();
   const auto leader = recorder.leader();
   Timeseries columns;
-  std::vector<double>& t_s = AddColumn(columns, "t_s", ticks);
   std::span<const std::int64_t> t_ns = recorder.time_ns();
-  for (std::size_t k = 0; k < ticks; ++k) t_s[k] = static_cast<double>(t_ns[k]) * 1e-9;
+  AddColumn(columns, "t_s", ticks, [&](std::size_t k) { return static_cast<double>(t_ns[k]) * 1e-9; });
   // A recorder's matrix column as a time-series column (rows are ticks).
   const auto add_matrix_column = [&](std::string name, const auto& matrix, Eigen::Index col) {
-    std::vector<double>& values = AddColumn(columns, std::move(name), ticks);
-    for (std::size_t k = 0; k < ticks; ++k) values[k] = matrix(static_cast<Eigen::Index>(k), col);
+    AddColumn(columns, std::move(name), ticks,
+              [&](std::size_t k) { return double{matrix(static_cast<Eigen::Index>(k), col)}; });
   };
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const auto col = static_cast<Eigen::Index>(j);
@@ -248,19 +251,17 @@ Timeseries RunTimeseries(const ClosedLoop& loop) {
     }
     constexpr std::array<std::string_view, 3> kPoseColumns = {"base_x", "base_y", "base_yaw"};
     for (std::size_t i = 0; i < kPoseColumns.size(); ++i) {
-      std::vector<double>& values = AddColumn(columns, std::string(kPoseColumns[i]), ticks);
-      for (std::size_t k = 0; k < ticks; ++k) values[k] = loop.base_pose()[k * 3 + i];
+      AddColumn(columns, std::string(kPoseColumns[i]), ticks,
+                [&](std::size_t k) { return loop.base_pose()[k * 3 + i]; });
     }
   } else if (!loop.chain_joints().empty()) {
     // Empty cells when the run has an end-effector chain but no end-effector target was recorded.
-    std::vector<double>& position = AddColumn(columns, "ee_position_error_mm", ticks);
-    for (std::size_t k = 0; k < ticks && !target.empty(); ++k) {
-      position[k] = scoring::PositionErrorMm(target[k], achieved[k]);
-    }
-    std::vector<double>& orientation = AddColumn(columns, "ee_orientation_error_deg", ticks);
-    for (std::size_t k = 0; k < ticks && !target.empty(); ++k) {
-      orientation[k] = scoring::OrientationErrorDeg(target[k], achieved[k]);
-    }
+    AddColumn(columns, "ee_position_error_mm", ticks, [&](std::size_t k) {
+      return target.empty() ? kEmptyCell : scoring::PositionErrorMm(target[k], achieved[k]);
+    });
+    AddColumn(columns, "ee_orientation_error_deg", ticks, [&](std::size_t k) {
+      return target.empty() ? kEmptyCell : scoring::OrientationErrorDeg(target[k], achieved[k]);
+    });
   }
   // A robot hand: each fingertip's distance to its retargeting target (mm), empty on ticks with no target.
   const HandTracking& hands = loop.hand_tracking();
@@ -268,32 +269,29 @@ Timeseries RunTimeseries(const ClosedLoop& loop) {
     const scoring::HandSeries& hand = hands.series(h);
     const std::size_t fingers = hand.fingers.size();
     for (std::size_t f = 0; f < fingers; ++f) {
-      std::vector<double>& values = AddColumn(columns, FingertipColumn(hand, hand.fingers[f]), ticks);
-      for (std::size_t k = 0; k < ticks; ++k) {
+      AddColumn(columns, FingertipColumn(hand, hand.fingers[f]), ticks, [&](std::size_t k) {
         const bool scored = hand.solved[k] != 0 && hand.follower_tips.size() >= (k + 1) * fingers * 3;
-        if (!scored) continue;
+        if (!scored) return kEmptyCell;
         const std::size_t at = (k * fingers + f) * 3;
         const Eigen::Map<const Eigen::Vector3d> tip(hand.follower_tips.data() + at);
         const Eigen::Map<const Eigen::Vector3d> goal(hand.target.data() + at);
-        values[k] = (tip - goal).norm() * 1e3;
-      }
+        return (tip - goal).norm() * 1e3;
+      });
     }
   }
   std::span<const Pose> unclamped = recorder.ee_unclamped_target();
   if (!unclamped.empty()) {
-    std::vector<double>& values = AddColumn(columns, "ee_unclamped_position_error_mm", ticks);
-    for (std::size_t k = 0; k < ticks; ++k) values[k] = scoring::PositionErrorMm(unclamped[k], achieved[k]);
+    AddColumn(columns, "ee_unclamped_position_error_mm", ticks,
+              [&](std::size_t k) { return scoring::PositionErrorMm(unclamped[k], achieved[k]); });
   }
   if (loop.config().action_mode == ActionMode::kTask) {
-    std::vector<double>& position = AddColumn(columns, "ik_residual_mm", ticks);
-    for (std::size_t k = 0; k < ticks; ++k) position[k] = loop.ik_position_residual_m()[k] * 1e3;
-    std::vector<double>& orientation = AddColumn(columns, "ik_residual_deg", ticks);
-    for (std::size_t k = 0; k < ticks; ++k) {
-      orientation[k] = loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
-    }
+    AddColumn(columns, "ik_residual_mm", ticks, [&](std::size_t k) { return loop.ik_position_residual_m()[k] * 1e3; });
+    AddColumn(columns, "ik_residual_deg", ticks, [&](std::size_t k) {
+      return loop.ik_orientation_residual_rad()[k] * 180.0 / std::numbers::pi;
+    });
   }
-  std::vector<double>& events = AddColumn(columns, "events", ticks);
-  for (std::size_t k = 0; k < ticks; ++k) events[k] = static_cast<double>(static_cast<int>(loop.tick_events()[k]));
+  AddColumn(columns, "events", ticks,
+            [&](std::size_t k) { return static_cast<double>(static_cast<int>(loop.tick_events()[k])); });
   return columns;
 }
 

@@ -8,8 +8,8 @@
 #   csv_trace_fuzz      every *.csv of the repository (recordings/), first 50 lines
 #   calibration_fuzz    every *calib*.json of the repository, and tests/fuzz/seeds/calibration_fuzz/ (LeRobot's
 #                       layout; the repository holds no calibration file of its own)
-#   calibration_text_fuzz  every *.calib of the repository: tests/fuzz/seeds/calibration_text_fuzz/ (Isaac Teleop's
-#                       plain text, hand-made)
+#   calibration_text_fuzz  tests/fuzz/seeds/calibration_text_fuzz/ (Isaac Teleop's plain text, hand-made; the
+#                       repository holds no other .calib file)
 #   xr_record_fuzz      tests/fuzz/seeds/xr_record_fuzz/: one small record of each XR type (and inactive ones), written
 #                       by the real encoder and checked to decode by xr_mcap_tests (XrCodecTest.TheFuzzSeeds...),
 #                       which also writes them again: TB_WRITE_XR_FUZZ_SEEDS=1 .../xr_mcap_tests --gtest_filter=*FuzzSeeds*
@@ -44,6 +44,5 @@ for f in "$root"/scenes/pipelines/*.yaml "$root"/tests/data/*.yaml; do
 done
 while IFS= read -r f; do seed csv_trace_fuzz "$(basename "$f")" head -n 50 "$f"; done < <(repo_files '*.csv')
 while IFS= read -r f; do seed calibration_fuzz "$(basename "$f")" cat "$f"; done < <(repo_files '*calib*.json')
-while IFS= read -r f; do seed calibration_text_fuzz "$(basename "$f")" cat "$f"; done < <(repo_files '*.calib')
 # Hand-made seeds, and the inputs of fixed findings (regressions every run tries again): tests/fuzz/seeds/<target>/.
 for f in "$root"/tests/fuzz/seeds/*/*; do seed "$(basename "$(dirname "$f")")" "$(basename "$f")" cat "$f"; done
