@@ -90,12 +90,16 @@ if [ "$run_asan" -eq 1 ]; then
   # Exported for the build too: gtest_discover_tests runs the sanitized test binaries at build time.
   # detect_leaks: fail on leaks; abort_on_error / halt_on_error: the first report fails the test (no log to miss);
   # print_stacktrace: UBSan reports say where, not only what.
-  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+  # intercept_tls_get_addr=0: at exit LeakSanitizer's tracer scans every thread's dynamic TLS, as recorded by the
+  # runtime's __tls_get_addr interceptor. GCC 12's runtime (compiler-rt's sanitizer_tls_get_addr.cpp before LLVM 17)
+  # takes a block at 16 bytes past a 4096 boundary to carry a glibc 2.19 header and reads the block's start and size
+  # from the two words before it. glibc 2.25 on has no such header: a block malloc'd there gets a garbage range and
+  # the tracer dies scanning it ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error") after a
+  # run that did everything right (google/sanitizers#1322). Every rendering process allocates such blocks with malloc: the OSMesa
+  # we dlopen brings libLLVM-15, whose TLS is then dynamic; about one in 256 lands on the offset. Off, the runtime
+  # records no dynamic TLS, so LeakSanitizer does not scan it for pointers; no test needs that.
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  # Mesa's llvmpipe rasterises on the calling thread (no worker threads): at exit LeakSanitizer stops every thread
-  # to scan them, and its tracer sometimes crashed among llvmpipe's ("Tracer caught signal 11") in a run that had
-  # rendered. The pictures are the same; only rendering's speed changes, which no test measures.
-  export LP_NUM_THREADS=0
 
   banner "ASan+UBSan: configure (build-asan/)"
   check_generator build-asan
