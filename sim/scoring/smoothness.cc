@@ -78,8 +78,9 @@ std::optional<double> LogDimensionlessJerk(std::span<const std::int64_t> t_ns,
   const int m = std::max(static_cast<int>(std::lround(config.smoothing_window_s / (2.0 * dt))),
                          (config.smoothing_order + 2) / 2);
   const int width = 2 * m + 1;
-  TB_THROW_UNLESS(size >= width, kCaller, "(): the series has ", size, " samples at the ", dt,
-                  " s step; expected at least the smoothing window's ", width);
+  // Too short to fit a jerk: the metric is undefined, as for a still series (a run of a few ticks, or one scored
+  // only from near its end), not an error that would cost the run its report.
+  if (size < width) return std::nullopt;
   const SavitzkyGolay sg = MakeSavitzkyGolay(m, config.smoothing_order);
 
   double peak_speed_sq = 0.0;

@@ -30,9 +30,10 @@ struct SmoothnessConfig {
 /// to the movement of interest.
 /// @param[in] t_ns sample times, ns, strictly increasing.
 /// @param[in] positions (N x D) one row per sample.
-/// @return nullopt when the series never moves (peak speed 0).
-/// @throws std::exception if the lengths differ, the series is shorter than the smoothing window, timestamps do not
-///         increase strictly, a value is not finite or the config is invalid.
+/// @return nullopt when the series never moves (peak speed 0) or, resampled, has fewer samples than the smoothing
+///         window (no jerk can be fitted).
+/// @throws std::exception if the lengths differ, timestamps do not increase strictly, a value is not finite or the
+///         config is invalid.
 std::optional<double> LogDimensionlessJerk(std::span<const std::int64_t> t_ns,
                                            const Eigen::Ref<const Eigen::MatrixXd>& positions,
                                            const SmoothnessConfig& config = {});

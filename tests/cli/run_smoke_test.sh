@@ -115,6 +115,12 @@ grep -qF "initial pose home; scored from 1 s (101 of 201 ticks)" "$work/home.out
 grep -qF "scored from 0.5 s (151 of 201 ticks)" "$work/zero.out" || fail "--score-from 0.5: $(head -n 1 "$work/zero.out")"
 grep -qF '"score_from_s": 0.5' "$work/zero/report.json" || fail "report.json does not echo score_from_s"
 
+# A run shorter than the jerk metric's 0.1 s fit (6 ticks) is scored; its jerk is null, not an error after the run.
+"$bin" run --duration 0.05 --video=false --plots=false --out "$work/short" >/dev/null 2>"$work/short.err" ||
+  fail "a 0.05 s run exited with $?: $(cat "$work/short.err")"
+check_outputs "$work/short" 6
+grep -qF '"command_ldj": null' "$work/short/report.json" || fail "the 0.05 s run's report.json has a jerk value"
+
 # Task space: the ee_pose pipeline and differential IK.
 "$bin" run --duration 2 --action task --out "$work/task" >/dev/null 2>"$work/task.err" ||
   fail "--action task exited with $?: $(cat "$work/task.err")"

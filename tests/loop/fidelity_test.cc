@@ -197,7 +197,7 @@ TEST(FidelityTest, ZeroStartIsATransientTheSettleWindowRemoves) {
 TEST(FidelityTest, KeyframeStartUsesTheKeyframe) {
   ClosedLoopConfig config;
   config.initial_pose = "rest";
-  config.duration_s = 0.2;  // the shortest run the jerk metric scores (its smoothing window)
+  config.duration_s = 0.2;
   devices::ProfileLeader leader(devices::ProfileLeaderConfig{.profile = devices::LeaderProfile::kStep,
                                                              .step_time_s = 1.0});  // holds 0 during the run
   const RunResult run = RunLoop(leader, config);

@@ -105,11 +105,18 @@ TEST(LogDimensionlessJerkTest, StillSeriesHasNoValue) {
   EXPECT_FALSE(LogDimensionlessJerk(m.t_ns, m.x).has_value());
 }
 
+TEST(LogDimensionlessJerkTest, SeriesShorterThanTheSmoothingWindowHasNoValue) {
+  // The default 0.1 s window is 11 samples at 100 Hz: 10 samples cannot be fitted, 11 can.
+  const Movement ten = MinimumJerk(1.0, 0.09, 100.0);
+  ASSERT_EQ(ten.x.size(), 10u);
+  EXPECT_FALSE(LogDimensionlessJerk(ten.t_ns, ten.x).has_value());
+  const Movement eleven = MinimumJerk(1.0, 0.1, 100.0);
+  ASSERT_EQ(eleven.x.size(), 11u);
+  EXPECT_TRUE(LogDimensionlessJerk(eleven.t_ns, eleven.x).has_value());
+}
+
 TEST(LogDimensionlessJerkTest, RejectsBadInput) {
   const Movement m = MinimumJerk(1.0, 0.05, 100.0);  // 6 samples
-  EXPECT_THAT([&] { LogDimensionlessJerk(m.t_ns, m.x); },
-              ThrowsMessage<Error>(HasSubstr("the series has 6 samples at the 0.01 s step; expected at least the "
-                                             "smoothing window's 11")));
   EXPECT_THAT([&] { LogDimensionlessJerk(m.t_ns, m.x, {.smoothing_order = 2}); },
               ThrowsMessage<Error>(HasSubstr("smoothing_order is 2; expected >= 3")));
   std::vector<double> with_nan = m.x;
