@@ -35,9 +35,14 @@ t_change = changes[0]["t_s"]
 assert 0.5 < t_change < 3.0, t_change
 rows = list(csv.DictReader(open(os.path.join(sys.argv[1], "timeseries.csv"))))
 gap = lambda row: float(row["command_elbow_flex"]) - float(row["leader_elbow_flex"])
-before = [gap(r) for r in rows if float(r["t_s"]) < t_change - 0.1]
-after = [gap(r) for r in rows if float(r["t_s"]) > t_change + 0.1]
-assert before and after, (len(before), len(after))
+# A tick whose read lost a servo's reply (events bit 4: invalid sample; a busy machine can make the emulated bus miss
+# a deadline) gives the graph no complete frame, so the follower holds its last command while the leader column
+# takes the joints that were read: there the gap is the leader's motion since, not the offset. Those ticks are left
+# out (also bit 1, a dropped sample).
+complete = [r for r in rows if int(r["events"]) & (1 | 4) == 0]
+before = [gap(r) for r in complete if float(r["t_s"]) < t_change - 0.1]
+after = [gap(r) for r in complete if float(r["t_s"]) > t_change + 0.1]
+assert len(before) > 30 and len(after) > 30, (len(before), len(after))
 # The leader column is the leader through the pipeline as loaded, so the command leads it by the offset exactly.
 assert all(abs(g) < 1e-6 for g in before), max(map(abs, before))
 assert all(abs(g - 0.1) < 1e-6 for g in after), (min(after), max(after))
