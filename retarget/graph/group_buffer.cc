@@ -12,27 +12,16 @@ GroupBuffer::GroupBuffer(const GroupType& type)
 double GroupBuffer::array_element_as_double(std::size_t slot, std::size_t i) const {
   const std::byte* data = Slot(slot, SlotKind::kArray);
   assert(i < NumElements(slot));
-  switch (type_->slot(slot).dtype()) {
-    case DType::kFloat32: return static_cast<double>(reinterpret_cast<const float*>(data)[i]);
-    case DType::kFloat64: return reinterpret_cast<const double*>(data)[i];
-    case DType::kInt32: return static_cast<double>(reinterpret_cast<const std::int32_t*>(data)[i]);
-    case DType::kInt64: return static_cast<double>(reinterpret_cast<const std::int64_t*>(data)[i]);
-    case DType::kUInt8: return static_cast<double>(reinterpret_cast<const std::uint8_t*>(data)[i]);
-  }
-  TB_DEMAND(false);
+  return VisitDType(type_->slot(slot).dtype(), [&]<class T>(std::type_identity<T>) {
+    return static_cast<double>(reinterpret_cast<const T*>(data)[i]);
+  });
 }
 
 void GroupBuffer::set_array_element_from_double(std::size_t slot, std::size_t i, double value) {
   std::byte* data = MutableSlot(slot, SlotKind::kArray);
   assert(i < NumElements(slot));
-  switch (type_->slot(slot).dtype()) {
-    case DType::kFloat32: reinterpret_cast<float*>(data)[i] = static_cast<float>(value); return;
-    case DType::kFloat64: reinterpret_cast<double*>(data)[i] = value; return;
-    case DType::kInt32: reinterpret_cast<std::int32_t*>(data)[i] = static_cast<std::int32_t>(value); return;
-    case DType::kInt64: reinterpret_cast<std::int64_t*>(data)[i] = static_cast<std::int64_t>(value); return;
-    case DType::kUInt8: reinterpret_cast<std::uint8_t*>(data)[i] = static_cast<std::uint8_t>(value); return;
-  }
-  TB_DEMAND(false);
+  VisitDType(type_->slot(slot).dtype(),
+             [&]<class T>(std::type_identity<T>) { reinterpret_cast<T*>(data)[i] = static_cast<T>(value); });
 }
 
 void GroupBuffer::CopyFrom(const GroupBuffer& other) {

@@ -39,14 +39,7 @@ std::string_view DTypeName(DType dtype) {
 }
 
 std::size_t DTypeSize(DType dtype) {
-  switch (dtype) {
-    case DType::kFloat32: return 4;
-    case DType::kFloat64: return 8;
-    case DType::kInt32: return 4;
-    case DType::kInt64: return 8;
-    case DType::kUInt8: return 1;
-  }
-  TB_DEMAND(false);
+  return VisitDType(dtype, []<class T>(std::type_identity<T>) { return sizeof(T); });
 }
 
 DType ParseDType(std::string_view name) {

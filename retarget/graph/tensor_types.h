@@ -19,7 +19,10 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
+
+#include "retarget/core/error.h"
 
 namespace tb::retarget {
 
@@ -30,6 +33,21 @@ std::string_view DTypeName(DType dtype);
 std::size_t DTypeSize(DType dtype);
 /// Parses "float32", "float64", "int32", "int64" or "uint8"; throws tb::Error listing them otherwise.
 DType ParseDType(std::string_view name);
+
+/// Calls `visit(std::type_identity<T>{})` with T the element type `dtype` stores (float, double, std::int32_t,
+/// std::int64_t, std::uint8_t) and returns what it returns: the one switch from a DType to its C++ type, for code
+/// written once for every element type (`[&]<class T>(std::type_identity<T>) { ... }`).
+template <class Visitor>
+decltype(auto) VisitDType(DType dtype, Visitor&& visit) {
+  switch (dtype) {
+    case DType::kFloat32: return visit(std::type_identity<float>{});
+    case DType::kFloat64: return visit(std::type_identity<double>{});
+    case DType::kInt32: return visit(std::type_identity<std::int32_t>{});
+    case DType::kInt64: return visit(std::type_identity<std::int64_t>{});
+    case DType::kUInt8: return visit(std::type_identity<std::uint8_t>{});
+  }
+  TB_DEMAND(false);  // not a DType value
+}
 
 enum class SlotKind : std::uint8_t { kFloat, kInt, kBool, kArray, kJointStateFrame };
 

@@ -19,11 +19,11 @@ namespace tb::pipeline {
 namespace {
 
 using nlohmann::json;
-using retarget::DType;
 using retarget::GroupBuffer;
 using retarget::GroupType;
 using retarget::SlotKind;
 using retarget::SlotType;
+using retarget::VisitDType;
 
 
 constexpr std::string_view kExpectFloat = R"(a number (or "NaN", "Infinity", "-Infinity"))";
@@ -321,14 +321,8 @@ void ReadSlot(const json& value, GroupBuffer& buffer, std::size_t slot, std::int
       return;
     }
     case SlotKind::kArray:
-      switch (type.dtype()) {
-        case DType::kFloat32: ReadArray<float>(value, buffer, slot, where); return;
-        case DType::kFloat64: ReadArray<double>(value, buffer, slot, where); return;
-        case DType::kInt32: ReadArray<std::int32_t>(value, buffer, slot, where); return;
-        case DType::kInt64: ReadArray<std::int64_t>(value, buffer, slot, where); return;
-        case DType::kUInt8: ReadArray<std::uint8_t>(value, buffer, slot, where); return;
-      }
-      TB_DEMAND(false);
+      VisitDType(type.dtype(), [&]<class T>(std::type_identity<T>) { ReadArray<T>(value, buffer, slot, where); });
+      return;
     case SlotKind::kJointStateFrame:
       ReadJointStateFrame(value, buffer.mutable_joint_state(slot), t_ns, where);
       return;

@@ -11,11 +11,11 @@
 namespace tb::pipeline {
 namespace {
 
-using retarget::DType;
 using retarget::GroupBuffer;
 using retarget::GroupType;
 using retarget::SlotKind;
 using retarget::SlotType;
+using retarget::VisitDType;
 
 // ---- writing ----
 
@@ -132,14 +132,8 @@ void AppendSlot(const GroupBuffer& buffer, std::size_t slot, std::string& out) {
     case SlotKind::kInt: AppendNumber(buffer.int_at(slot), out); return;
     case SlotKind::kBool: out += buffer.bool_at(slot) ? "true" : "false"; return;
     case SlotKind::kArray:
-      switch (type.dtype()) {
-        case DType::kFloat32: AppendArray<float>(buffer, slot, out); return;
-        case DType::kFloat64: AppendArray<double>(buffer, slot, out); return;
-        case DType::kInt32: AppendArray<std::int32_t>(buffer, slot, out); return;
-        case DType::kInt64: AppendArray<std::int64_t>(buffer, slot, out); return;
-        case DType::kUInt8: AppendArray<std::uint8_t>(buffer, slot, out); return;
-      }
-      TB_DEMAND(false);
+      VisitDType(type.dtype(), [&]<class T>(std::type_identity<T>) { AppendArray<T>(buffer, slot, out); });
+      return;
     case SlotKind::kJointStateFrame: AppendJointStateFrame(buffer.joint_state(slot), out); return;
   }
   TB_DEMAND(false);

@@ -6,6 +6,8 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -70,6 +72,25 @@ TEST(DTypeTest, NamesAndSizes) {
   EXPECT_EQ(DTypeSize(DType::kInt32), sizeof(std::int32_t));
   EXPECT_EQ(DTypeSize(DType::kInt64), sizeof(std::int64_t));
   EXPECT_EQ(DTypeSize(DType::kUInt8), sizeof(std::uint8_t));
+}
+
+TEST(DTypeTest, VisitDTypeGivesTheElementType) {
+  // Each DType's C++ type, told apart by the visitor's type and checked against its numpy name.
+  const auto name_of = []<class T>(std::type_identity<T>) -> std::string_view {
+    if constexpr (std::is_same_v<T, float>) return "float32";
+    if constexpr (std::is_same_v<T, double>) return "float64";
+    if constexpr (std::is_same_v<T, std::int32_t>) return "int32";
+    if constexpr (std::is_same_v<T, std::int64_t>) return "int64";
+    if constexpr (std::is_same_v<T, std::uint8_t>) return "uint8";
+    return "another type";
+  };
+  for (DType dtype : {DType::kFloat32, DType::kFloat64, DType::kInt32, DType::kInt64, DType::kUInt8}) {
+    EXPECT_EQ(VisitDType(dtype, name_of), DTypeName(dtype));
+  }
+  // A visitor that returns nothing.
+  std::size_t visited_bytes = 0;
+  VisitDType(DType::kInt64, [&]<class T>(std::type_identity<T>) { visited_bytes = sizeof(T); });
+  EXPECT_EQ(visited_bytes, 8u);
 }
 
 TEST(DTypeTest, ParseDTypeAcceptsEveryName) {
