@@ -219,9 +219,12 @@ Node& Graph::FindNode(std::string_view name) {
   TB_THROW("Graph::FindNode(): no node named '", name, "'; the nodes are ", FormatNameList(names));
 }
 
-void Graph::Compute(const ComputeContext& context) {
-  // Parameters first, for every node, so that a whole frame sees one set of values.
+void Graph::SyncParameters() {
   for (ParameterState* parameters : parameter_states_) parameters->Sync();
+}
+
+void Graph::Compute(const ComputeContext& context) {
+  SyncParameters();  // first, for every node, so that a whole frame sees one set of values
   for (std::size_t leaf : required_leaf_inputs_) {
     if (!leaf_buffers_[leaf]->present()) ThrowMissingLeafInput(leaf);
   }

@@ -157,6 +157,9 @@ class Graph {
   /// @throws std::exception if a required leaf input was not provided, or a node left a required output unset
   /// (a node bug); the message names the node and the port.
   void Compute(const ComputeContext& context);
+  /// Applies every node's requested parameter changes now, as Compute does first: for a caller that reads the
+  /// values a set-up step requested before the first frame. Call it from the thread that computes the graph.
+  void SyncParameters();
 
   std::size_t num_outputs() const { return outputs_.size(); }
   const std::string& output_name(GraphOutputId id) const { return outputs_[id.index].name; }

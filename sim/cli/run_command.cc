@@ -74,10 +74,7 @@ void ApplyParameters(const RunOptions& options, retarget::Graph& graph) {
     ParseFlagValue("teleopbench run: --set '" + item + "'",
                    [&] { SetPipelineParameter(graph, item.substr(0, eq), item.substr(eq + 1)); });
   }
-  // In effect now, before the first frame (this is the thread that will compute the graph).
-  for (std::size_t n = 0; n < graph.num_nodes(); ++n) {
-    if (retarget::ParameterState* state = graph.FindNode(graph.node(n).name()).parameter_state()) state->Sync();
-  }
+  graph.SyncParameters();  // in effect now, before the first frame (this is the thread that will compute the graph)
 }
 
 std::unique_ptr<devices::LeaderDevice> MakeStream(const RunOptions& options, const sim::Model& model) {

@@ -313,5 +313,18 @@ TEST(GraphTest, ParameterChangesTakeEffectAtTheNextFrameOnly) {
   EXPECT_NEAR(Value(graph, "out"), 30.0, kExact);
 }
 
+TEST(GraphTest, SyncParametersAppliesTheRequestsBeforeAnyFrame) {
+  GraphBuilder builder;
+  NodeHandle source = builder.Add<ToySource>("source");
+  NodeHandle tuned = builder.Add<Tunable>("tuned");
+  tuned.Connect({{"x", source.Output("value")}});
+  auto& tuned_node = static_cast<Tunable&>(tuned.mutable_node());
+  Graph graph = std::move(builder).Build(OutputCombiner({{"out", tuned.Output("value")}}));
+  tuned_node.parameter_state()->Set("gain", ParameterValue{3.0});
+  EXPECT_EQ(tuned_node.applied_gain(), 1.0);  // requested only
+  graph.SyncParameters();
+  EXPECT_EQ(tuned_node.applied_gain(), 3.0);
+}
+
 }  // namespace
 }  // namespace tb::retarget

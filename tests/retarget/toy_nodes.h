@@ -147,6 +147,7 @@ class Tunable final : public Node {
     if (tune_during_compute != nullptr) tune_during_compute->Set("gain", ParameterValue{tune_to});
     outputs[0].set_float(0, gain_ * inputs[0].float_at(0));
   }
+  double applied_gain() const { return gain_; }
   ParameterState* tune_during_compute = nullptr;
   double tune_to = 0.0;
 
