@@ -172,10 +172,13 @@ void RunRetarget(const RetargetOptions& options) {
   }
   output.Commit();
 
-  const double mean_us =
-      frames == 0 ? 0.0 : std::chrono::duration<double, std::micro>(compute_time).count() / static_cast<double>(frames);
-  std::fprintf(stderr, "teleopbench retarget: %zu frames, mean Graph::Compute time %.3f us per frame\n", frames,
-               mean_us);
+  if (frames == 0) {
+    std::fprintf(stderr, "teleopbench retarget: no frames\n");
+    return;
+  }
+  const double mean_us = std::chrono::duration<double, std::micro>(compute_time).count() / static_cast<double>(frames);
+  std::fprintf(stderr, "teleopbench retarget: %zu frame%s, mean Graph::Compute time %.3f us per frame\n", frames,
+               frames == 1 ? "" : "s", mean_us);
 }
 
 }  // namespace tb::cli

@@ -39,6 +39,15 @@ grep -q '^teleopbench retarget: 4 frames, mean Graph::Compute time [0-9.]* us pe
 [[ $("$bin" retarget --pipeline "$pipeline" --frames "$frames" 2>/dev/null | sed -n 4p) == "$last_action" ]] ||
   fail "stdout output differs"
 
+# No frames (empty input): an empty output and a summary that says so; one frame is "1 frame".
+"$bin" retarget --pipeline "$pipeline" --frames - --out "$work/none.jsonl" </dev/null 2>"$work/none.err" ||
+  fail "retarget on no frames exited with $?: $(cat "$work/none.err")"
+[[ -f $work/none.jsonl && ! -s $work/none.jsonl ]] || fail "no frames: the output is not an empty file"
+[[ $(cat "$work/none.err") == "teleopbench retarget: no frames" ]] || fail "no frames: $(cat "$work/none.err")"
+head -n 1 "$frames" | "$bin" retarget --pipeline "$pipeline" --frames - >/dev/null 2>"$work/one.err" ||
+  fail "retarget on one frame exited with $?: $(cat "$work/one.err")"
+grep -q '^teleopbench retarget: 1 frame, mean' "$work/one.err" || fail "one frame: $(cat "$work/one.err")"
+
 # A bad frame line: exit 1, one error line naming the file and line 3, and no output file (nor a temporary one).
 status=0
 "$bin" retarget --pipeline "$pipeline" --frames "$bad_frames" --out "$work/bad.jsonl" 2>"$work/bad.err" || status=$?
