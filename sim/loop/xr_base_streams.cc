@@ -32,16 +32,6 @@ void CheckValue(std::string_view stream, std::string_view axis, double value, do
                   lower, ", ", upper, "], got ", value);
 }
 
-// The leaf input `node`.`input`, which must be a `group` (`expected`); `stream` names the stream in messages.
-retarget::LeafInputId BindLeaf(retarget::Graph& graph, std::string_view stream, const std::string& node,
-                               const std::string& input, const retarget::GroupType& expected, std::string_view what) {
-  const retarget::LeafInputId leaf = graph.FindLeafInput(node, input);  // throws listing the leaf inputs
-  const retarget::GroupType& type = graph.leaf_input(leaf).type();
-  TB_THROW_UNLESS(!retarget::CheckCompatibility({"", expected, false}, {"", type, false}).has_value(), stream,
-                  ": leaf input '", node, ".", input, "' is ", type.Describe(), "; expected ", what);
-  return leaf;
-}
-
 double Smoothstep(double f) { return f * f * (3.0 - 2.0 * f); }
 
 // The sum of each phase's envelope times its value of one axis: phases do not overlap, so at most one is non-zero.
@@ -76,8 +66,8 @@ PedalStream::PedalStream(PedalStreamConfig config) : config_(std::move(config)) 
 }
 
 void PedalStream::Bind(retarget::Graph& graph) {
-  leaf_ = BindLeaf(graph, "xr:pedals", config_.node, config_.input, retarget::Generic3AxisPedalInput(),
-                   "a Generic3AxisPedalInput (a Generic3AxisPedalSource's deviceio_pedals)");
+  leaf_ = BindXrLeaf(graph, "xr:pedals", config_.node, config_.input, retarget::Generic3AxisPedalInput(),
+                     "a Generic3AxisPedalInput (a Generic3AxisPedalSource's deviceio_pedals)");
   bound_ = true;
 }
 
@@ -120,8 +110,8 @@ ThumbstickStream::ThumbstickStream(ThumbstickStreamConfig config) : config_(std:
 
 void ThumbstickStream::Bind(retarget::Graph& graph) {
   constexpr std::string_view kWhat = "a ControllerInput (a ControllersSource's deviceio_controller_left/right)";
-  left_ = BindLeaf(graph, "xr:thumbsticks", config_.node, config_.left_input, retarget::ControllerInput(), kWhat);
-  right_ = BindLeaf(graph, "xr:thumbsticks", config_.node, config_.right_input, retarget::ControllerInput(), kWhat);
+  left_ = BindXrLeaf(graph, "xr:thumbsticks", config_.node, config_.left_input, retarget::ControllerInput(), kWhat);
+  right_ = BindXrLeaf(graph, "xr:thumbsticks", config_.node, config_.right_input, retarget::ControllerInput(), kWhat);
   bound_ = true;
 }
 

@@ -328,13 +328,8 @@ SyntheticHands::SyntheticHands(SyntheticHandsConfig config) : config_(std::move(
 
 void SyntheticHands::Bind(retarget::Graph& graph) {
   const auto bind = [&](const std::string& input) {
-    const retarget::LeafInputId leaf = graph.FindLeafInput(config_.node, input);  // throws listing the leaf inputs
-    const retarget::GroupType& type = graph.leaf_input(leaf).type();
-    TB_THROW_UNLESS(
-        !retarget::CheckCompatibility({"", retarget::HandInput(), false}, {"", type, false}).has_value(),
-        description_, ": leaf input '", config_.node, ".", input, "' is ", type.Describe(),
-        "; expected a HandInput (a HandsSource's deviceio_hand_left/right)");
-    return leaf;
+    return BindXrLeaf(graph, description_, config_.node, input, retarget::HandInput(),
+                      "a HandInput (a HandsSource's deviceio_hand_left/right)");
   };
   if (config_.hands != TrackedHands::kLeft) right_ = bind(config_.right_input);
   if (config_.hands != TrackedHands::kRight) left_ = bind(config_.left_input);

@@ -28,6 +28,23 @@ void CheckWindows(const std::vector<TimeWindow>& windows, std::string_view what)
 
 }  // namespace
 
+retarget::LeafInputId BindXrLeaf(const retarget::Graph& graph, std::string_view stream, const std::string& node,
+                                 const std::string& input, const retarget::GroupType& expected,
+                                 std::string_view what) {
+  const std::vector<retarget::Graph::LeafInput>& leaves = graph.leaf_inputs();
+  for (std::size_t i = 0; i < leaves.size(); ++i) {
+    if (leaves[i].node != node || leaves[i].input != input) continue;
+    const retarget::GroupType& type = leaves[i].spec->type;
+    TB_THROW_UNLESS(!retarget::CheckCompatibility({"", expected, false}, {"", type, false}).has_value(), stream,
+                    ": leaf input '", node, ".", input, "' is ", type.Describe(), "; expected ", what);
+    return retarget::LeafInputId{i};
+  }
+  std::vector<std::string> names;
+  for (const retarget::Graph::LeafInput& leaf : leaves) names.push_back(leaf.node + "." + leaf.input);
+  TB_THROW(stream, ": the pipeline has no leaf input '", node, ".", input, "' to write ", what,
+           " into; its leaf inputs are ", FormatNameList(names), " (give --pipeline one made for ", stream, ")");
+}
+
 FigureEightController::FigureEightController(FigureEightControllerConfig config) : config_(std::move(config)) {
   TB_THROW_UNLESS(std::isfinite(config_.period_s) && config_.period_s > 0,
                   "FigureEightController(): period_s must be > 0, got ", config_.period_s);
@@ -40,12 +57,8 @@ FigureEightController::FigureEightController(FigureEightControllerConfig config)
 }
 
 void FigureEightController::Bind(retarget::Graph& graph) {
-  leaf_ = graph.FindLeafInput(config_.node, config_.input);  // throws listing the leaf inputs
-  const retarget::GroupType& type = graph.leaf_input(leaf_).type();
-  const retarget::GroupType expected = retarget::ControllerInput();
-  TB_THROW_UNLESS(!retarget::CheckCompatibility({"", expected, false}, {"", type, false}).has_value(),
-                  "xr:figure8: leaf input '", config_.node, ".", config_.input, "' is ", type.Describe(),
-                  "; expected a ControllerInput (a ControllersSource's deviceio_controller_left/right)");
+  leaf_ = BindXrLeaf(graph, "xr:figure8", config_.node, config_.input, retarget::ControllerInput(),
+                     "a ControllerInput (a ControllersSource's deviceio_controller_left/right)");
   bound_ = true;
 }
 

@@ -42,6 +42,13 @@ class XrStream {
   virtual bool Write(std::int64_t t_ns, retarget::Graph& graph) = 0;
 };
 
+/// The leaf input `node`.`input` an XR stream writes, which must be a `expected` group (`what` says which, for
+/// messages: "a ControllerInput (a ControllersSource's deviceio_controller_left/right)").
+/// @throws std::exception starting with `stream` ("xr:figure8") if the pipeline has no such leaf (listing the leaves
+///         it has: a pipeline made for another stream) or it has another type.
+retarget::LeafInputId BindXrLeaf(const retarget::Graph& graph, std::string_view stream, const std::string& node,
+                                 const std::string& input, const retarget::GroupType& expected, std::string_view what);
+
 /// Write a device sample into its standard group (retarget/graph/standard_groups.h), every slot: ControllerInput
 /// (booleans as 0.0 / 1.0, as upstream's ControllersSource), HandInput, HeadInput, Generic3AxisPedalInput. An absent
 /// sample (present == false) leaves the group absent.

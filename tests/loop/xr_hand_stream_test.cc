@@ -358,7 +358,10 @@ TEST(XrHandStreamTest, BindNamesAMissingOrWrongTypedLeaf) {
   renamed.node = "tracked_hands";
   SyntheticHands missing(renamed);
   EXPECT_THAT([&] { missing.Bind(graph); },
-              ThrowsMessage<Error>(HasSubstr("'tracked_hands.deviceio_hand_right' is not an external input")));
+              ThrowsMessage<Error>(HasSubstr(
+                  "xr:hand: the pipeline has no leaf input 'tracked_hands.deviceio_hand_right' to write a HandInput "
+                  "(a HandsSource's deviceio_hand_left/right) into; its leaf inputs are "
+                  "[hands.deviceio_hand_left, hands.deviceio_hand_right] (give --pipeline one made for xr:hand)")));
   SyntheticHands unbound;
   EXPECT_THAT([&] { unbound.Write(0, graph); }, ThrowsMessage<Error>(HasSubstr("Bind() first")));
 

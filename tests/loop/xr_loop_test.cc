@@ -232,6 +232,32 @@ outputs: {right: [world_T_anchor, controller_right]}
               ThrowsMessage<Error>(HasSubstr("XR anchor: leaf 'world_T_anchor.deviceio_controller_left' is ")));
 }
 
+// A stream bound to a pipeline made for another stream names the leaf it writes, what it expects there and the leaves
+// the pipeline has; a leaf of the right name but another type is refused with both types.
+TEST(XrLoopTest, AStreamNamesTheLeafItNeedsAndTheLeavesThePipelineHas) {
+  retarget::Graph pedals = pipeline::ParsePipeline(R"(nodes:
+  - {id: pedals, kind: Generic3AxisPedalSource}
+outputs: {pedals: [pedals, pedals]}
+)",
+                                                   "pedals.yaml");
+  FigureEightController figure8;
+  EXPECT_THAT([&] { figure8.Bind(pedals); },
+              ThrowsMessage<Error>(HasSubstr(
+                  "xr:figure8: the pipeline has no leaf input 'controllers.deviceio_controller_right' to write a "
+                  "ControllerInput (a ControllersSource's deviceio_controller_left/right) into; its leaf inputs are "
+                  "[pedals.deviceio_pedals] (give --pipeline one made for xr:figure8)")));
+  retarget::Graph misnamed = pipeline::ParsePipeline(R"(nodes:
+  - {id: controllers, kind: Generic3AxisPedalSource}
+outputs: {pedals: [controllers, pedals]}
+)",
+                                                     "misnamed.yaml");
+  FigureEightControllerConfig config;
+  config.input = "deviceio_pedals";
+  FigureEightController wrong_type(config);
+  EXPECT_THAT([&] { wrong_type.Bind(misnamed); },
+              ThrowsMessage<Error>(HasSubstr("xr:figure8: leaf input 'controllers.deviceio_pedals' is ")));
+}
+
 // Hands, head and pedals replay too: each recorded device into its source's leaf, every slot, on the recording's
 // clock from its first sample; absent before a device's first sample and while it is recorded inactive.
 TEST(XrLoopTest, RecordedHandsHeadAndPedalsReplayIntoTheirSources) {
