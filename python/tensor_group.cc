@@ -44,8 +44,26 @@ void Dealloc(PyObject* self) {
 
 Py_ssize_t Length(PyObject* self) { return PyTuple_GET_SIZE(SlotNamesOf(self)); }
 
-PyObject* GetItem(PyObject* self, PyObject* key) {
+// Slot `index` (0 <= index < the slot count, else IndexError), or the error of reading an absent group.
+PyObject* ItemAt(PyObject* self, Py_ssize_t index) {
   const Py_ssize_t num_slots = Length(self);
+  if (index < 0 || index >= num_slots) {
+    const std::string message = "group '" + Text(NameOf(self)) + "' has " + std::to_string(num_slots) + " slots";
+    PyErr_SetString(PyExc_IndexError, message.c_str());
+    return nullptr;
+  }
+  if (!AsGroup(self)->present) {
+    // upstream: "Cannot read from absent OptionalTensorGroup" (a ValueError, as teleopbench.Error is).
+    const std::string message = "cannot read from absent group '" + Text(NameOf(self)) + "'";
+    PyErr_SetString(error_type, message.c_str());
+    return nullptr;
+  }
+  PyObject* value = PyTuple_GET_ITEM(AsGroup(self)->values, index);
+  Py_INCREF(value);
+  return value;
+}
+
+PyObject* GetItem(PyObject* self, PyObject* key) {
   Py_ssize_t index = 0;
   if (PyUnicode_Check(key)) {
     PyObject* found = PyDict_GetItemWithError(PyTuple_GET_ITEM(AsGroup(self)->names, 2), key);
@@ -61,24 +79,14 @@ PyObject* GetItem(PyObject* self, PyObject* key) {
   } else {
     index = PyNumber_AsSsize_t(key, PyExc_IndexError);
     if (index == -1 && PyErr_Occurred()) return nullptr;
-    if (index < 0) index += num_slots;
-    if (index < 0 || index >= num_slots) {
-      const std::string message =
-          "group '" + Text(NameOf(self)) + "' has " + std::to_string(num_slots) + " slots";
-      PyErr_SetString(PyExc_IndexError, message.c_str());
-      return nullptr;
-    }
+    if (index < 0) index += Length(self);
   }
-  if (!AsGroup(self)->present) {
-    // upstream: "Cannot read from absent OptionalTensorGroup" (a ValueError, as teleopbench.Error is).
-    const std::string message = "cannot read from absent group '" + Text(NameOf(self)) + "'";
-    PyErr_SetString(error_type, message.c_str());
-    return nullptr;
-  }
-  PyObject* value = PyTuple_GET_ITEM(AsGroup(self)->values, index);
-  Py_INCREF(value);
-  return value;
+  return ItemAt(self, index);
 }
+
+// Iteration over the slot values, in order: upstream's group is a Python class whose __getitem__ indexes a list, so
+// `for value in group` and `position, orientation = group` work there through the sequence protocol.
+PyObject* Iterate(PyObject* self) { return PySeqIter_New(self); }
 
 PyObject* Repr(PyObject* self) {
   const std::string text = "TensorGroup('" + Text(NameOf(self)) + "', " +
@@ -113,6 +121,8 @@ PyType_Slot kSlots[] = {
     {Py_mp_subscript, reinterpret_cast<void*>(GetItem)},
     {Py_mp_length, reinterpret_cast<void*>(Length)},
     {Py_sq_length, reinterpret_cast<void*>(Length)},
+    {Py_sq_item, reinterpret_cast<void*>(ItemAt)},
+    {Py_tp_iter, reinterpret_cast<void*>(Iterate)},
     {Py_tp_doc, const_cast<char*>("One group of values (upstream's TensorGroup): group[i] or group[\"slot\"] is a slot")},
     {0, nullptr},
 };

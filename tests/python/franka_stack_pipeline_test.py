@@ -182,6 +182,17 @@ class FrankaStackPipelineTest(unittest.TestCase):
                          "Graph::Compute(): required input 'value' of leaf node 'world_T_anchor' was not provided for "
                          "this frame (expected transform {float32[4,4] transform_matrix})")
 
+    def test_an_absent_group_refuses_to_be_read_or_iterated(self):
+        hands = HandsSource(name="hands")
+        pipeline = OutputCombiner({"right": hands.output(HandsSource.RIGHT)})
+        right = pipeline({"hands": {"deviceio_hand_left": None, "deviceio_hand_right": None}})["right"]
+        self.assertTrue(right.is_none)
+        self.assertEqual(len(right), 4)
+        for read in (lambda: right[0], lambda: list(right)):
+            with self.assertRaises(teleopbench.Error) as raised:
+                read()
+            self.assertEqual(str(raised.exception), "cannot read from absent group 'hand'")
+
 
 if __name__ == "__main__":
     unittest.main()

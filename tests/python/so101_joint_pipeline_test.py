@@ -105,6 +105,12 @@ class So101JointPipelineTest(unittest.TestCase):
         self.assertFalse(action.is_none)
         self.assertEqual(len(action), 1)
         np.testing.assert_array_equal(action["action_flat"], action[0])
+        # Iterable, as upstream's group (a class whose __getitem__ indexes a list) is: unpacking and for loops.
+        (flat,) = action
+        self.assertIs(flat, action[0])
+        self.assertEqual([id(value) for value in action], [id(action[0])])
+        with self.assertRaises(IndexError):
+            action[1]
 
     def test_a_joint_name_mismatch_is_rejected_at_connect_with_the_engines_message(self):
         source = JointStateSource(name="leader", collection_id="so101_leader", joint_names=SO101_JOINTS)
