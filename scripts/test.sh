@@ -95,9 +95,9 @@ if [ "$run_asan" -eq 1 ]; then
   # takes a block at 16 bytes past a 4096 boundary to carry a glibc 2.19 header and reads the block's start and size
   # from the two words before it. glibc 2.25 on has no such header: a block malloc'd there gets a garbage range and
   # the tracer dies scanning it ("Tracer caught signal 11 ... LeakSanitizer has encountered a fatal error") after a
-  # run that did everything right (google/sanitizers#1322). Every rendering process allocates such blocks with malloc: the OSMesa
-  # we dlopen brings libLLVM-15, whose TLS is then dynamic; about one in 256 lands on the offset. Off, the runtime
-  # records no dynamic TLS, so LeakSanitizer does not scan it for pointers; no test needs that.
+  # run that did everything right (google/sanitizers#1322). Every rendering process allocates such blocks: the
+  # OSMesa we dlopen brings libLLVM-15, whose TLS is then dynamic, and now and then one lands on that offset. Off,
+  # the runtime records no dynamic TLS, so LeakSanitizer does not scan it for pointers; no test needs that.
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
