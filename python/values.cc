@@ -6,6 +6,7 @@
 #include <cstring>
 #include <span>
 #include <string>
+#include <type_traits>
 
 #include "retarget/core/error.h"
 
@@ -162,16 +163,9 @@ bool SameShape(const py::array& array, const std::vector<std::int64_t>& shape) {
 
 // Whether an array holds `dtype`'s numbers, whatever numpy calls the type (int64 is both `long` and `longlong`).
 bool HasDType(const py::array& array, retarget::DType dtype) {
-  const py::dtype given = array.dtype();
-  char kind = 'f';
-  switch (dtype) {
-    case retarget::DType::kFloat32:
-    case retarget::DType::kFloat64: kind = 'f'; break;
-    case retarget::DType::kInt32:
-    case retarget::DType::kInt64: kind = 'i'; break;
-    case retarget::DType::kUInt8: kind = 'u'; break;
-  }
-  return given.kind() == kind && static_cast<std::size_t>(given.itemsize()) == retarget::DTypeSize(dtype);
+  const py::dtype expected =
+      retarget::VisitDType(dtype, []<class T>(std::type_identity<T>) { return py::dtype::of<T>(); });
+  return array.dtype().kind() == expected.kind() && array.dtype().itemsize() == expected.itemsize();
 }
 
 bool IsNativeOrder(const py::array& array) {

@@ -109,9 +109,10 @@ ThumbstickStream::ThumbstickStream(ThumbstickStreamConfig config) : config_(std:
 }
 
 void ThumbstickStream::Bind(retarget::Graph& graph) {
-  constexpr std::string_view kWhat = "a ControllerInput (a ControllersSource's deviceio_controller_left/right)";
-  left_ = BindXrLeaf(graph, "xr:thumbsticks", config_.node, config_.left_input, retarget::ControllerInput(), kWhat);
-  right_ = BindXrLeaf(graph, "xr:thumbsticks", config_.node, config_.right_input, retarget::ControllerInput(), kWhat);
+  left_ = BindXrLeaf(graph, "xr:thumbsticks", config_.node, config_.left_input, retarget::ControllerInput(),
+                     kControllerLeaf);
+  right_ = BindXrLeaf(graph, "xr:thumbsticks", config_.node, config_.right_input, retarget::ControllerInput(),
+                      kControllerLeaf);
   bound_ = true;
 }
 

@@ -57,8 +57,7 @@ FigureEightController::FigureEightController(FigureEightControllerConfig config)
 }
 
 void FigureEightController::Bind(retarget::Graph& graph) {
-  leaf_ = BindXrLeaf(graph, "xr:figure8", config_.node, config_.input, retarget::ControllerInput(),
-                     "a ControllerInput (a ControllersSource's deviceio_controller_left/right)");
+  leaf_ = BindXrLeaf(graph, "xr:figure8", config_.node, config_.input, retarget::ControllerInput(), kControllerLeaf);
   bound_ = true;
 }
 

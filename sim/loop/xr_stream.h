@@ -42,8 +42,12 @@ class XrStream {
   virtual bool Write(std::int64_t t_ns, retarget::Graph& graph) = 0;
 };
 
+/// What a controller stream's leaf must be, for BindXrLeaf's messages.
+inline constexpr std::string_view kControllerLeaf =
+    "a ControllerInput (a ControllersSource's deviceio_controller_left/right)";
+
 /// The leaf input `node`.`input` an XR stream writes, which must be a `expected` group (`what` says which, for
-/// messages: "a ControllerInput (a ControllersSource's deviceio_controller_left/right)").
+/// messages: kControllerLeaf).
 /// @throws std::exception starting with `stream` ("xr:figure8") if the pipeline has no such leaf (listing the leaves
 ///         it has: a pipeline made for another stream) or it has another type.
 retarget::LeafInputId BindXrLeaf(const retarget::Graph& graph, std::string_view stream, const std::string& node,

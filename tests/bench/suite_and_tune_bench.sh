@@ -41,6 +41,16 @@ for ((r = 1; r <= repetitions; ++r)); do
 print(f'tune workers=$workers: {t[\"evaluations\"]} evaluations in {t[\"search_wall_s\"]:.2f} s: \
 {t[\"evaluations_per_s\"]:.2f} evaluations/s')"
   done
+  # The search ends with its slower worker: each worker's evaluations and their summed wall time.
+  python3 - tune2/history.csv <<'PY'
+import csv, sys
+split = {}
+for row in csv.DictReader(open(sys.argv[1])):
+    count, wall = split.get(row["worker"], (0, 0.0))
+    split[row["worker"]] = (count + 1, wall + float(row["wall_s"]))
+parts = [f"worker {w}: {n} evaluations in {t:.2f} s" for w, (n, t) in sorted(split.items())]
+print("tune workers=2 split: " + ", ".join(parts))
+PY
 done
 
 # 2. The scenario suite.
